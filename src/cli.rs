@@ -1,0 +1,117 @@
+// The command-line interface. Kept thin: every command is load -> compile -> simulate -> output.
+use clap::{Parser, Subcommand};
+use consist::{output, solver, Error};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(name = "consist", version, about = "Freight-train brake and longitudinal dynamics")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate a model through a scenario; writes timeseries.csv, summary.json and plots.
+    Run {
+        model: PathBuf,
+        #[arg(long)]
+        scenario: Option<String>,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Validate a model and print the flattened system without running it.
+    Check { model: PathBuf },
+}
+
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Run { model, scenario, out }) => run(&model, scenario.as_deref(), &out),
+        Some(Command::Check { model }) => check(&model),
+        None => {
+            let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_reservoirs.yaml");
+            run(&default, None, Path::new("out"))
+        }
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+fn check(path: &Path) -> Result<(), Error> {
+    let (flat, sys) = consist::load_system(path)?;
+    println!("model `{}`: {} components, {} nets, {} connected sub-systems", sys.name, flat.instances.len(), sys.nets.len(), sys.n_components_graph);
+    println!("states: {}", sys.n_states());
+    for (k, n) in sys.state_names.iter().enumerate() {
+        println!("  y[{k}] {n}");
+    }
+    println!("algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)", sys.n_algebraic(), sys.z_blocks.len());
+    for (k, &net) in sys.z_net.iter().enumerate() {
+        println!("  z[{k}] {}", sys.nets[net].name);
+    }
+    println!("discrete states: {}", sys.discrete_names.len());
+    for n in &sys.discrete_names {
+        println!("  {n}");
+    }
+    println!("outputs: {}", sys.output_names.len());
+    println!("jacobian: {} x {}, {} non-zeros, {} colours", sys.n_states(), sys.n_states(), sys.jacobian_nonzeros(), sys.colours.len());
+    println!("scenarios: {}", flat.scenarios.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "));
+    Ok(())
+}
+
+fn pick_scenario(flat: &consist::model::FlatModel, name: Option<&str>) -> Result<consist::model::Scenario, Error> {
+    match name {
+        Some(n) => flat.scenarios.iter().find(|s| s.name == n).cloned().ok_or_else(|| {
+            Error::Usage(format!(
+                "model `{}` has no scenario `{n}` (scenarios: {})",
+                flat.name,
+                flat.scenarios.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
+            ))
+        }),
+        None => Ok(flat
+            .scenarios
+            .iter()
+            .find(|s| s.name == "default")
+            .or(flat.scenarios.first())
+            .cloned()
+            .unwrap_or_else(|| consist::model::Scenario::plain("default", 10.0, 0.01))),
+    }
+}
+
+fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
+    let (flat, sys) = consist::load_system(path)?;
+    let sc = pick_scenario(&flat, scenario)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let bar = progress_bar(sc.duration_s);
+    let run = solver::simulate(&sys, &sc, &solver::Options::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    bar.finish_and_clear();
+    output::write_timeseries(out, &sys, &run)?;
+    output::write_summary(out, &sys, &run, &sc.name)?;
+    output::plot_pressures(out, &sys, &run)?;
+    println!(
+        "{}: scenario `{}` to t = {:.3} s in {} steps, {:.3} s wall ({:.0}x real time); wrote {}",
+        sys.name,
+        sc.name,
+        run.t_end,
+        run.stats.steps,
+        run.wall_time_s,
+        run.t_end / run.wall_time_s.max(1e-9),
+        out.display()
+    );
+    Ok(())
+}
+
+fn progress_bar(duration_s: f64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new((duration_s * 1000.0) as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {msg} simulated {pos}/{len} ms, {elapsed} wall").unwrap());
+    bar
+}

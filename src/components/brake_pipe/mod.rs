@@ -1,0 +1,3 @@
+//! The brake pipe by finite elements (thesis eq. 1-11).
+use super::Kind;
+pub static KINDS: &[Kind] = &[];

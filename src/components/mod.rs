@@ -1,0 +1,329 @@
+//! Component families. Each primitive kind is a Rust type implementing [`Component`]; YAML names
+//! it and sets its parameters. The folders mirror `library/`: `pneumatic` (reservoirs, orifices,
+//! chambers, valve pistons, brake cylinder), `ecp` (car control device, head-end unit, trainline),
+//! `brake_pipe` (the finite-element pipe).
+//!
+//! A component sees the rest of the system only through its ports:
+//! - a *pneumatic* port has a potential, pressure (Pa absolute), and a flow, mass flow (kg/s,
+//!   positive into the component);
+//! - a *mechanical* port carries a position (m); the component that declares a residual closes it;
+//! - a *signal* port carries a value (a solenoid command, a brake command in percent).
+//!
+//! Evaluation runs in four phases over all components (see `system.rs`): owners write the
+//! potentials of the nets they own; components write their algebraic residuals; components put
+//! flows into nets; state derivatives are written (owners read the net inflow at their ports).
+
+pub mod brake_pipe;
+pub mod ecp;
+pub mod pneumatic;
+
+use crate::units::Dim;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PortKind {
+    Pneumatic,
+    Mechanical,
+    Signal,
+}
+
+impl PortKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            PortKind::Pneumatic => "pneumatic",
+            PortKind::Mechanical => "mechanical",
+            PortKind::Signal => "signal",
+        }
+    }
+}
+
+/// What a component does with the net at a port.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PortRole {
+    /// Computes the net's potential (a volume's pressure, a signal source's value).
+    Owner,
+    /// Reads the potential and puts a flow into the net (an orifice end).
+    Flow,
+    /// Reads the potential only (a transducer, a solenoid command, a piston's stroke).
+    Sense,
+}
+
+#[derive(Clone, Debug)]
+pub struct PortSpec {
+    pub name: String,
+    pub kind: PortKind,
+    pub role: PortRole,
+}
+
+impl PortSpec {
+    pub fn new(name: impl Into<String>, kind: PortKind, role: PortRole) -> Self {
+        PortSpec { name: name.into(), kind, role }
+    }
+}
+
+/// A continuous state: name (local), initial value, and a nominal magnitude used for the
+/// absolute error tolerance and finite-difference steps.
+#[derive(Clone, Debug)]
+pub struct StateSpec {
+    pub name: String,
+    pub init: f64,
+    pub scale: f64,
+}
+
+/// A discrete (piecewise-constant) state: solenoid command, controller mode, brake command.
+#[derive(Clone, Debug)]
+pub struct DiscreteSpec {
+    pub name: String,
+    pub init: f64,
+}
+
+/// A derived quantity written to the time series (`brake_cylinder.p`, `piston.x`).
+#[derive(Clone, Debug)]
+pub struct OutputSpec {
+    pub name: String,
+    pub unit: &'static str,
+}
+
+/// A structural input of a component's equations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum In {
+    State(usize),
+    /// The potential at a port.
+    Port(usize),
+    /// The total flow other components put into the net at an owned port.
+    Inflow(usize),
+}
+
+/// A structural output of a component's equations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Out {
+    Deriv(usize),
+    /// Potential of an owned port.
+    Potential(usize),
+    /// Flow at a `Flow` port.
+    Flow(usize),
+    Residual(usize),
+}
+
+/// Parameter schema entry of a primitive kind.
+#[derive(Clone, Debug)]
+pub struct ParamSpec {
+    pub name: &'static str,
+    pub dim: Dim,
+    pub default: Option<f64>,
+    pub doc: &'static str,
+}
+
+pub const fn param(name: &'static str, dim: Dim, doc: &'static str) -> ParamSpec {
+    ParamSpec { name, dim, default: None, doc }
+}
+pub const fn param_or(name: &'static str, dim: Dim, default: f64, doc: &'static str) -> ParamSpec {
+    ParamSpec { name, dim, default: Some(default), doc }
+}
+
+/// Resolved parameters of one instance, SI.
+#[derive(Clone, Debug, Default)]
+pub struct Params(pub std::collections::BTreeMap<String, f64>);
+
+impl Params {
+    pub fn get(&self, name: &str) -> f64 {
+        // The loader fills every declared parameter (value or default) before `build`.
+        *self.0.get(name).unwrap_or_else(|| panic!("parameter `{name}` not resolved by the loader"))
+    }
+    /// An integer-valued parameter (element counts, tap counts).
+    pub fn count(&self, name: &str) -> Result<usize, String> {
+        let v = self.get(name);
+        if v < 0.0 || v.fract() != 0.0 {
+            return Err(format!("parameter `{name}` must be a non-negative integer, got {v}"));
+        }
+        Ok(v as usize)
+    }
+    pub fn positive(&self, name: &str) -> Result<f64, String> {
+        let v = self.get(name);
+        if !(v > 0.0) || !v.is_finite() {
+            return Err(format!("parameter `{name}` must be positive, got {v}"));
+        }
+        Ok(v)
+    }
+    pub fn non_negative(&self, name: &str) -> Result<f64, String> {
+        let v = self.get(name);
+        if !(v >= 0.0) || !v.is_finite() {
+            return Err(format!("parameter `{name}` must be zero or positive, got {v}"));
+        }
+        Ok(v)
+    }
+}
+
+/// Index maps from a component's local numbering into the global system.
+#[derive(Clone, Debug, Default)]
+pub struct Layout {
+    pub state_offset: usize,
+    pub residual_offset: usize,
+    pub discrete_offset: usize,
+    pub zero_crossing_offset: usize,
+    /// Net index of each port.
+    pub port_net: Vec<usize>,
+}
+
+/// Global evaluation arrays shared by all components during one evaluation.
+pub struct Ctx<'a> {
+    pub t: f64,
+    pub y: &'a [f64],
+    pub d: &'a [f64],
+    pub pot: &'a mut [f64],
+    /// Sum of flows into components at each net (a junction's balance is zero).
+    pub net_flow: &'a mut [f64],
+    pub res: &'a mut [f64],
+    pub dydt: &'a mut [f64],
+}
+
+/// A component's view of the system: local indices only.
+pub struct Io<'a, 'b> {
+    pub ctx: &'a mut Ctx<'b>,
+    pub lay: &'a Layout,
+}
+
+impl Io<'_, '_> {
+    #[inline]
+    pub fn t(&self) -> f64 {
+        self.ctx.t
+    }
+    #[inline]
+    pub fn state(&self, k: usize) -> f64 {
+        self.ctx.y[self.lay.state_offset + k]
+    }
+    #[inline]
+    pub fn states(&self, n: usize) -> &[f64] {
+        &self.ctx.y[self.lay.state_offset..self.lay.state_offset + n]
+    }
+    #[inline]
+    pub fn discrete(&self, k: usize) -> f64 {
+        self.ctx.d[self.lay.discrete_offset + k]
+    }
+    #[inline]
+    pub fn p(&self, port: usize) -> f64 {
+        self.ctx.pot[self.lay.port_net[port]]
+    }
+    #[inline]
+    pub fn set_potential(&mut self, port: usize, v: f64) {
+        self.ctx.pot[self.lay.port_net[port]] = v;
+    }
+    /// Flow into this component at `port`, kg/s (pneumatic).
+    #[inline]
+    pub fn add_flow(&mut self, port: usize, into_component: f64) {
+        self.ctx.net_flow[self.lay.port_net[port]] += into_component;
+    }
+    /// Total flow arriving at an owned port from the other components on its net.
+    #[inline]
+    pub fn inflow(&self, port: usize) -> f64 {
+        -self.ctx.net_flow[self.lay.port_net[port]]
+    }
+    #[inline]
+    pub fn set_deriv(&mut self, k: usize, v: f64) {
+        self.ctx.dydt[self.lay.state_offset + k] = v;
+    }
+    #[inline]
+    pub fn set_residual(&mut self, k: usize, v: f64) {
+        self.ctx.res[self.lay.residual_offset + k] = v;
+    }
+}
+
+/// View for discrete updates at events: read potentials and states, write own discrete states.
+pub struct EventIo<'a> {
+    pub t: f64,
+    pub y: &'a [f64],
+    pub pot: &'a [f64],
+    pub d: &'a mut [f64],
+    pub lay: &'a Layout,
+}
+
+impl EventIo<'_> {
+    pub fn p(&self, port: usize) -> f64 {
+        self.pot[self.lay.port_net[port]]
+    }
+    pub fn state(&self, k: usize) -> f64 {
+        self.y[self.lay.state_offset + k]
+    }
+    pub fn discrete(&self, k: usize) -> f64 {
+        self.d[self.lay.discrete_offset + k]
+    }
+    pub fn set_discrete(&mut self, k: usize, v: f64) {
+        self.d[self.lay.discrete_offset + k] = v;
+    }
+}
+
+/// A primitive component kind.
+pub trait Component: Send + Sync {
+    fn ports(&self) -> &[PortSpec];
+    fn states(&self) -> Vec<StateSpec> {
+        Vec::new()
+    }
+    fn n_residuals(&self) -> usize {
+        0
+    }
+    fn discrete_states(&self) -> Vec<DiscreteSpec> {
+        Vec::new()
+    }
+    fn outputs(&self) -> Vec<OutputSpec> {
+        Vec::new()
+    }
+    /// Mass-matrix entries over local states (row, col, value); default identity.
+    fn mass_matrix(&self) -> Option<Vec<(usize, usize, f64)>> {
+        None
+    }
+    /// Structural dependencies. `None` means every output depends on every input.
+    fn sparsity(&self) -> Option<Vec<(Out, In)>> {
+        None
+    }
+
+    /// Phase 1: write the potentials of owned ports (from own states, discrete states and
+    /// ports whose nets are algebraic unknowns).
+    fn potentials(&self, _io: &mut Io) {}
+    /// Phase 2: algebraic residual rows.
+    fn residuals(&self, _io: &mut Io) {}
+    /// Phase 3: flows at `Flow` ports.
+    fn flows(&self, _io: &mut Io) {}
+    /// Phase 4: state derivatives (owners may read `inflow`).
+    fn derivatives(&self, _io: &mut Io) {}
+    /// Derived outputs, after a full evaluation.
+    fn eval_outputs(&self, _io: &mut Io, _out: &mut [f64]) {}
+
+    // Discrete behaviour.
+    fn n_zero_crossings(&self) -> usize {
+        0
+    }
+    /// Functions whose change of sign is an event.
+    fn zero_crossings(&self, _io: &mut Io, _g: &mut [f64]) {}
+    /// The next time after `t` at which this component wants an event (sampling, latency).
+    fn next_time_event(&self, _t: f64, _d: &[f64]) -> Option<f64> {
+        None
+    }
+    /// Update own discrete states at an event instant.
+    fn update_discrete(&self, _io: &mut EventIo) {}
+}
+
+/// A registered primitive kind.
+pub struct Kind {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub params: &'static [ParamSpec],
+    pub build: fn(&Params) -> Result<Box<dyn Component>, String>,
+}
+
+/// All primitive kinds, by name.
+impl std::fmt::Debug for Kind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Kind({})", self.name)
+    }
+}
+
+pub fn kinds() -> Vec<&'static Kind> {
+    let mut v: Vec<&'static Kind> = Vec::new();
+    v.extend(pneumatic::KINDS.iter());
+    v.extend(ecp::KINDS.iter());
+    v.extend(brake_pipe::KINDS.iter());
+    v
+}
+
+pub fn find_kind(name: &str) -> Option<&'static Kind> {
+    kinds().into_iter().find(|k| k.name == name)
+}

@@ -1,0 +1,29 @@
+//! Pneumatic primitives (thesis sections 1.3, 3 and the Appendix): sources, volumes, restrictions,
+//! the three-way solenoid pilot, the quasi-static valve piston and its passage, the brake cylinder.
+
+mod brake_cylinder;
+mod restrictions;
+mod sources;
+mod valve;
+mod volumes;
+
+pub use brake_cylinder::BrakeCylinder;
+pub use restrictions::{Orifice, SolenoidPilot};
+pub use sources::{Atmosphere, SignalSource, Supply};
+pub use valve::{ValvePassage, ValvePiston};
+pub use volumes::{Chamber, Reservoir};
+
+use super::Kind;
+
+pub static KINDS: &[Kind] = &[
+    sources::ATMOSPHERE,
+    sources::SUPPLY,
+    sources::SIGNAL_SOURCE,
+    volumes::RESERVOIR,
+    volumes::CHAMBER,
+    restrictions::ORIFICE,
+    restrictions::SOLENOID_PILOT,
+    valve::VALVE_PISTON,
+    valve::VALVE_PASSAGE,
+    brake_cylinder::BRAKE_CYLINDER,
+];

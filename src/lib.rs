@@ -1,0 +1,26 @@
+//! `consist`: freight-train brake and longitudinal dynamics on a declarative component graph.
+//!
+//! The path of a model: [`model::load`] reads YAML into primitive instances and connections;
+//! [`compiler::compile`] flattens them into a [`system::System`] (nets, states, algebraic unknowns,
+//! Jacobian pattern); [`solver::simulate`] integrates it through a scenario; [`output`] writes the
+//! time series, the summary and plots.
+
+pub mod compiler;
+pub mod components;
+pub mod error;
+pub mod model;
+pub mod output;
+pub mod physics;
+pub mod solver;
+pub mod system;
+pub mod units;
+pub mod yaml;
+
+pub use error::{Error, Result};
+
+/// Load and compile a model file.
+pub fn load_system(path: &std::path::Path) -> Result<(model::FlatModel, system::System)> {
+    let flat = model::load(path)?;
+    let sys = compiler::compile(&flat)?;
+    Ok((flat, sys))
+}

@@ -1,0 +1,290 @@
+//! Expansion of composites into primitive instances, with names kept
+//! (`car[12].manifold.vent.pilot`) and connection templates (`for: i in 0..50`) unrolled.
+
+use super::library::{Composite, Library, Origin, ParamExpr, Part};
+use super::scenario::Scenario;
+use crate::components::{Kind, Params};
+use crate::error::{Error, Result};
+use crate::units::parse_for;
+use std::collections::{BTreeMap, HashMap};
+use std::rc::Rc;
+
+/// One primitive component of the flattened model.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    pub name: String,
+    pub kind: &'static Kind,
+    pub params: Params,
+    pub origin: Origin,
+}
+
+/// A port of a primitive instance.
+#[derive(Clone, Debug)]
+pub struct PortRef {
+    pub instance: usize,
+    pub port: String,
+    pub origin: Origin,
+}
+
+/// Ports joined into one net.
+#[derive(Clone, Debug)]
+pub struct Connection {
+    pub ports: Vec<PortRef>,
+    pub origin: Origin,
+}
+
+/// A model expanded into primitives.
+pub struct FlatModel {
+    pub name: String,
+    pub instances: Vec<Instance>,
+    pub connections: Vec<Connection>,
+    pub scenarios: Vec<Scenario>,
+    pub source: Option<Rc<crate::yaml::Source>>,
+}
+
+impl FlatModel {
+    pub fn instance_index(&self, name: &str) -> Option<usize> {
+        self.instances.iter().position(|i| i.name == name)
+    }
+}
+
+struct Expander<'a> {
+    lib: &'a Library,
+    instances: Vec<Instance>,
+    index: HashMap<String, usize>,
+    /// Composite instance name -> its exposed ports (name -> inner `child.port`, origin).
+    exposed: HashMap<String, BTreeMap<String, (String, Origin)>>,
+    /// Raw connections: port strings already prefixed, with origins.
+    raw: Vec<(Vec<(String, Origin)>, Origin)>,
+    depth: usize,
+}
+
+pub fn expand_model(lib: &Library, root: &Composite, name: String) -> Result<FlatModel> {
+    let mut ex = Expander { lib, instances: Vec::new(), index: HashMap::new(), exposed: HashMap::new(), raw: Vec::new(), depth: 0 };
+    let values: BTreeMap<String, f64> = root
+        .params
+        .iter()
+        .map(|p| p.default.map(|v| (p.name.clone(), v)).ok_or_else(|| p.origin.error(format!("model parameter `{}` needs a value", p.name))))
+        .collect::<Result<_>>()?;
+    ex.composite(root, "", &values)?;
+    let mut connections = Vec::new();
+    for (ports, origin) in std::mem::take(&mut ex.raw) {
+        let mut refs = Vec::new();
+        for (p, o) in ports {
+            refs.push(ex.resolve(&p, &o, 0)?);
+        }
+        connections.push(Connection { ports: refs, origin });
+    }
+    Ok(FlatModel { name, instances: ex.instances, connections, scenarios: Vec::new(), source: None })
+}
+
+fn join(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
+    }
+}
+
+/// Split `a.b[3].port[2]` into (`a.b[3]`, `port[2]`) at the last dot outside brackets.
+pub fn split_port(s: &str) -> Option<(&str, &str)> {
+    let mut depth = 0;
+    let mut cut = None;
+    for (i, c) in s.char_indices() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            '.' if depth == 0 => cut = Some(i),
+            _ => {}
+        }
+    }
+    cut.map(|i| (&s[..i], &s[i + 1..]))
+}
+
+/// Substitute `{expr}` in a template, expr being integer arithmetic in `var` (`i`, `i+1`, `2*i-1`).
+pub fn substitute(template: &str, var: &str, value: i64) -> std::result::Result<String, String> {
+    let mut out = String::new();
+    let mut rest = template;
+    while let Some(start) = rest.find('{') {
+        out.push_str(&rest[..start]);
+        let end = rest[start..].find('}').ok_or_else(|| format!("unclosed `{{` in `{template}`"))? + start;
+        let expr = &rest[start + 1..end];
+        out.push_str(&eval_int(expr, var, value).map_err(|e| format!("in `{template}`: {e}"))?.to_string());
+        rest = &rest[end + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+fn eval_int(expr: &str, var: &str, value: i64) -> std::result::Result<i64, String> {
+    let expr: String = expr.chars().filter(|c| !c.is_whitespace()).collect();
+    let mut total = 0i64;
+    let mut sign = 1i64;
+    let mut term = String::new();
+    let flush = |term: &str, sign: i64| -> std::result::Result<i64, String> {
+        let mut prod = 1i64;
+        for f in term.split('*') {
+            prod *= if f == var { value } else { f.parse::<i64>().map_err(|_| format!("`{f}` is neither `{var}` nor an integer"))? };
+        }
+        Ok(sign * prod)
+    };
+    for c in expr.chars() {
+        if (c == '+' || c == '-') && !term.is_empty() {
+            total += flush(&term, sign)?;
+            term.clear();
+            sign = if c == '+' { 1 } else { -1 };
+        } else if c == '-' && term.is_empty() {
+            sign = -sign;
+        } else {
+            term.push(c);
+        }
+    }
+    if term.is_empty() {
+        return Err("empty expression".into());
+    }
+    Ok(total + flush(&term, sign)?)
+}
+
+impl Expander<'_> {
+    fn composite(&mut self, comp: &Composite, prefix: &str, values: &BTreeMap<String, f64>) -> Result<()> {
+        self.depth += 1;
+        if self.depth > 32 {
+            return Err(comp.origin.error("composite parts nest more than 32 deep (a part that contains itself?)"));
+        }
+        for child in &comp.components {
+            let names: Vec<String> = match child.count {
+                Some(n) => (0..n).map(|i| join(prefix, &format!("{}[{i}]", child.name))).collect(),
+                None => vec![join(prefix, &child.name)],
+            };
+            // Evaluate parameter expressions in this composite's scope.
+            let mut given: BTreeMap<String, (f64, Origin)> = BTreeMap::new();
+            for pe in &child.params {
+                let dim = self.lib.param_dim(&child.part, &pe.name).expect("checked at parse");
+                let v = match &pe.expr {
+                    ParamExpr::Literal(t) => parse_for(t, dim).map_err(|e| pe.origin.error(e))?,
+                    ParamExpr::Ref(r) => *values.get(r).ok_or_else(|| pe.origin.error(format!("parameter `${r}` has no value")))?,
+                };
+                given.insert(pe.name.clone(), (v, pe.origin.clone()));
+            }
+            for name in names {
+                self.part(&child.part, &name, &given, &child.origin)?;
+            }
+        }
+        for c in &comp.connections {
+            let iters: Vec<Option<i64>> = match &c.each {
+                Some((_, a, b)) => (*a..*b).map(Some).collect(),
+                None => vec![None],
+            };
+            for it in iters {
+                let mut ports = Vec::new();
+                for (p, o) in &c.ports {
+                    let s = match (it, &c.each) {
+                        (Some(i), Some((var, _, _))) => substitute(p, var, i).map_err(|e| o.error(e))?,
+                        _ => p.clone(),
+                    };
+                    ports.push((join(prefix, &s), o.clone()));
+                }
+                self.raw.push((ports, c.origin.clone()));
+            }
+        }
+        if !prefix.is_empty() {
+            self.exposed.insert(prefix.to_string(), comp.ports.clone());
+        }
+        self.depth -= 1;
+        Ok(())
+    }
+
+    fn part(&mut self, part: &str, name: &str, given: &BTreeMap<String, (f64, Origin)>, origin: &Origin) -> Result<()> {
+        match self.lib.parts.get(part) {
+            Some(Part::Composite(c)) => {
+                let mut values = BTreeMap::new();
+                for p in &c.params {
+                    let v = match given.get(&p.name) {
+                        Some((v, _)) => *v,
+                        None => p.default.ok_or_else(|| {
+                            origin.error(format!("missing parameter `{}` for `{name}` (part `{part}`)", p.name))
+                        })?,
+                    };
+                    values.insert(p.name.clone(), v);
+                }
+                let c = c.clone();
+                self.composite(&c, name, &values)
+            }
+            Some(Part::Primitive { kind, values, .. }) => {
+                let mut merged: BTreeMap<String, (f64, Origin)> = values.iter().map(|(k, v)| (k.clone(), (*v, origin.clone()))).collect();
+                merged.extend(given.clone());
+                self.primitive(kind, name, &merged, origin)
+            }
+            None => {
+                let kind = crate::components::find_kind(part).ok_or_else(|| origin.error(format!("unknown component kind `{part}`")))?;
+                self.primitive(kind, name, given, origin)
+            }
+        }
+    }
+
+    fn primitive(&mut self, kind: &'static Kind, name: &str, given: &BTreeMap<String, (f64, Origin)>, origin: &Origin) -> Result<()> {
+        let mut params = Params::default();
+        for spec in kind.params {
+            let v = match given.get(spec.name) {
+                Some((v, _)) => *v,
+                None => spec.default.ok_or_else(|| {
+                    origin.error(format!(
+                        "missing parameter `{}` ({}) for `{name}` (kind `{}`: {})",
+                        spec.name, spec.dim, kind.name, spec.doc
+                    ))
+                })?,
+            };
+            params.0.insert(spec.name.to_string(), v);
+        }
+        if self.index.contains_key(name) {
+            return Err(origin.error(format!("two components are named `{name}`")));
+        }
+        // Build once here so that impossible values are reported where the instance is written.
+        (kind.build)(&params).map_err(|e| {
+            // Point at the offending parameter's line when the message names it.
+            let at = given.iter().find(|(k, _)| e.contains(&format!("`{k}`"))).map(|(_, (_, o))| o.clone());
+            at.unwrap_or_else(|| origin.clone()).error(format!("`{name}` (kind `{}`): {e}", kind.name))
+        })?;
+        self.index.insert(name.to_string(), self.instances.len());
+        self.instances.push(Instance { name: name.to_string(), kind, params, origin: origin.clone() });
+        Ok(())
+    }
+
+    fn resolve(&self, full: &str, origin: &Origin, depth: usize) -> Result<PortRef> {
+        if depth > 32 {
+            return Err(origin.error(format!("port `{full}` is exposed in a loop")));
+        }
+        let (inst, port) = split_port(full).ok_or_else(|| origin.error(format!("`{full}` is not of the form `component.port`")))?;
+        if let Some(&i) = self.index.get(inst) {
+            return Ok(PortRef { instance: i, port: port.to_string(), origin: origin.clone() });
+        }
+        if let Some(ports) = self.exposed.get(inst) {
+            let (inner, _) = ports.get(port).ok_or_else(|| {
+                origin.error(format!(
+                    "`{inst}` has no port `{port}`{} (ports: {})",
+                    super::library::suggest(port, ports.keys().map(String::as_str)),
+                    ports.keys().cloned().collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+            return self.resolve(&join(inst, inner), origin, depth + 1);
+        }
+        let names = self.index.keys().chain(self.exposed.keys());
+        Err(origin.error(format!(
+            "no component named `{inst}`{}",
+            super::library::suggest(inst, names.map(String::as_str))
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn templates() {
+        assert_eq!(substitute("car[{i}].bp", "i", 3).unwrap(), "car[3].bp");
+        assert_eq!(substitute("pipe.tap[{i+1}]", "i", 3).unwrap(), "pipe.tap[4]");
+        assert_eq!(substitute("x[{2*i-1}]", "i", 3).unwrap(), "x[5]");
+        assert!(substitute("x[{j}]", "i", 3).is_err());
+        assert_eq!(split_port("car[1].valve.port[2]"), Some(("car[1].valve", "port[2]")));
+    }
+}

@@ -1,0 +1,315 @@
+//! Library files: named parts, primitive (a kind with parameter values and their sources) or
+//! composite (components, connections, exposed ports, parameters).
+
+use crate::components::{find_kind, kinds, Kind};
+use crate::error::Result;
+use crate::units::{parse_for, Dim};
+use crate::yaml::{Node, Source};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::rc::Rc;
+
+/// Where a definition came from, for error messages.
+#[derive(Clone, Debug)]
+pub struct Origin {
+    pub src: Rc<Source>,
+    pub path: crate::yaml::FieldPath,
+}
+
+impl Origin {
+    pub fn of(n: &Node) -> Origin {
+        Origin { src: n.src.clone(), path: n.path.clone() }
+    }
+    pub fn error(&self, msg: impl Into<String>) -> crate::error::Error {
+        self.src.error(&self.path, msg)
+    }
+}
+
+/// A parameter value in a part definition: a literal (text with unit) or `$name`, a reference
+/// to a parameter of the enclosing composite.
+#[derive(Clone, Debug)]
+pub enum ParamExpr {
+    Literal(String),
+    Ref(String),
+}
+
+#[derive(Clone, Debug)]
+pub struct ParamEntry {
+    pub name: String,
+    pub expr: ParamExpr,
+    pub origin: Origin,
+}
+
+/// A parameter declared by a composite.
+#[derive(Clone, Debug)]
+pub struct CompositeParam {
+    pub name: String,
+    pub dim: Dim,
+    pub default: Option<f64>,
+    pub origin: Origin,
+}
+
+#[derive(Clone, Debug)]
+pub struct ChildDef {
+    pub name: String,
+    pub part: String,
+    pub count: Option<usize>,
+    pub params: Vec<ParamEntry>,
+    pub origin: Origin,
+}
+
+#[derive(Clone, Debug)]
+pub struct ConnDef {
+    pub ports: Vec<(String, Origin)>,
+    /// `i in A..B`: repeat for i = A, ..., B-1, substituting `{i}`, `{i+1}`, `{i-1}` ...
+    pub each: Option<(String, i64, i64)>,
+    pub origin: Origin,
+}
+
+#[derive(Clone, Debug)]
+pub struct Composite {
+    pub params: Vec<CompositeParam>,
+    pub components: Vec<ChildDef>,
+    pub connections: Vec<ConnDef>,
+    /// Exposed port name -> `child.port` inside.
+    pub ports: BTreeMap<String, (String, Origin)>,
+    pub origin: Origin,
+}
+
+#[derive(Clone, Debug)]
+pub enum Part {
+    Primitive { kind: &'static Kind, values: BTreeMap<String, f64>, origin: Origin },
+    Composite(Composite),
+}
+
+#[derive(Default)]
+pub struct Library {
+    pub parts: BTreeMap<String, Part>,
+}
+
+/// The closest name in `names` to `name`, for "did you mean" hints.
+pub fn suggest<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> String {
+    fn dist(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut prev: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut cur = vec![i + 1];
+            for (j, cb) in b.iter().enumerate() {
+                cur.push((prev[j] + (ca != *cb) as usize).min(prev[j + 1] + 1).min(cur[j] + 1));
+            }
+            prev = cur;
+        }
+        prev[b.len()]
+    }
+    names
+        .map(|n| (dist(name, n), n))
+        .filter(|(d, n)| *d <= 2.max(n.len() / 3))
+        .min()
+        .map(|(_, n)| format!(" (did you mean `{n}`?)"))
+        .unwrap_or_default()
+}
+
+impl Library {
+    pub fn load_file(&mut self, path: &Path) -> Result<()> {
+        let (src, value) = Source::read(path)?;
+        let root = Node::root(&src, &value);
+        root.only_keys(&["doc", "parts"])?;
+        for (name, node) in root.require("parts")?.entries()? {
+            if self.parts.contains_key(&name) {
+                return Err(node.error(format!("part `{name}` is defined twice")));
+            }
+            let part = if node.get("kind").is_some() {
+                parse_primitive_part(&node)?
+            } else {
+                Part::Composite(parse_composite(&node, self, true)?)
+            };
+            self.parts.insert(name, part);
+        }
+        Ok(())
+    }
+
+    pub fn all_kind_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.parts.keys().cloned().collect();
+        v.extend(kinds().iter().map(|k| k.name.to_string()));
+        v
+    }
+
+    /// Dimension of parameter `param` of part or kind `part`.
+    pub fn param_dim(&self, part: &str, param: &str) -> Option<Dim> {
+        match self.parts.get(part) {
+            Some(Part::Primitive { kind, .. }) => kind.params.iter().find(|p| p.name == param).map(|p| p.dim),
+            Some(Part::Composite(c)) => c.params.iter().find(|p| p.name == param).map(|p| p.dim),
+            None => find_kind(part)?.params.iter().find(|p| p.name == param).map(|p| p.dim),
+        }
+    }
+
+    pub fn param_names(&self, part: &str) -> Vec<String> {
+        match self.parts.get(part) {
+            Some(Part::Primitive { kind, .. }) => kind.params.iter().map(|p| p.name.to_string()).collect(),
+            Some(Part::Composite(c)) => c.params.iter().map(|p| p.name.clone()).collect(),
+            None => find_kind(part).map(|k| k.params.iter().map(|p| p.name.to_string()).collect()).unwrap_or_default(),
+        }
+    }
+
+    pub fn exists(&self, part: &str) -> bool {
+        self.parts.contains_key(part) || find_kind(part).is_some()
+    }
+}
+
+fn parse_primitive_part(node: &Node) -> Result<Part> {
+    node.only_keys(&["kind", "doc", "parameters"])?;
+    let kind_node = node.require("kind")?;
+    let kind_name = kind_node.str()?;
+    let kind = find_kind(kind_name).ok_or_else(|| {
+        kind_node.error(format!(
+            "unknown primitive kind `{kind_name}`{}",
+            suggest(kind_name, kinds().iter().map(|k| k.name))
+        ))
+    })?;
+    let mut values = BTreeMap::new();
+    if let Some(params) = node.get("parameters") {
+        for (pname, pnode) in params.entries()? {
+            let spec = kind.params.iter().find(|p| p.name == pname).ok_or_else(|| {
+                pnode.error(format!(
+                    "unknown parameter `{pname}` for kind `{}`{} (parameters: {})",
+                    kind.name,
+                    suggest(&pname, kind.params.iter().map(|p| p.name)),
+                    kind.params.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+            let (text, _) = value_with_source(&pnode, true)?;
+            let v = parse_for(&text, spec.dim).map_err(|e| pnode.error(e))?;
+            values.insert(pname, v);
+        }
+    }
+    Ok(Part::Primitive { kind, values, origin: Origin::of(node) })
+}
+
+/// A library value is `{value: "...", source: "..."}`; a source is required in library files.
+fn value_with_source(node: &Node, require_source: bool) -> Result<(String, Option<String>)> {
+    if node.value.is_mapping() {
+        node.only_keys(&["value", "source", "dim", "doc"])?;
+        let text = node.require("value")?.scalar_text()?;
+        let source = node.get("source").map(|s| s.str().map(str::to_string)).transpose()?;
+        if require_source && source.is_none() {
+            return Err(node.error("a library parameter value needs a `source` (where the number comes from)"));
+        }
+        Ok((text, source))
+    } else {
+        if require_source {
+            return Err(node.error("a library parameter is written `{value: \"...\", source: \"...\"}`"));
+        }
+        Ok((node.scalar_text()?, None))
+    }
+}
+
+/// Parse a composite (a library part or a model's root).
+pub fn parse_composite(node: &Node, lib: &Library, in_library: bool) -> Result<Composite> {
+    if in_library {
+        node.only_keys(&["doc", "parameters", "components", "connections", "ports"])?;
+    }
+    let mut params = Vec::new();
+    if let Some(pn) = node.get("parameters") {
+        for (name, p) in pn.entries()? {
+            p.only_keys(&["dim", "value", "source", "doc"])?;
+            let dim_node = p.require("dim")?;
+            let dim_name = dim_node.str()?;
+            let dim = Dim::from_name(dim_name).ok_or_else(|| dim_node.error(format!("unknown dimension `{dim_name}`")))?;
+            let default = match p.get("value") {
+                Some(v) => {
+                    if in_library && p.get("source").is_none() {
+                        return Err(p.error("a library parameter value needs a `source` (where the number comes from)"));
+                    }
+                    Some(parse_for(&v.scalar_text()?, dim).map_err(|e| v.error(e))?)
+                }
+                None => None,
+            };
+            params.push(CompositeParam { name, dim, default, origin: Origin::of(&p) });
+        }
+    }
+    let mut components = Vec::new();
+    if let Some(cn) = node.get("components") {
+        for (name, c) in cn.entries()? {
+            if name.contains('.') || name.contains('[') {
+                return Err(c.error(format!("component name `{name}` may not contain `.` or `[`")));
+            }
+            let kind_node = c.require("kind")?;
+            let part = kind_node.str()?.to_string();
+            if !lib.exists(&part) {
+                let names = lib.all_kind_names();
+                return Err(kind_node.error(format!(
+                    "unknown component kind `{part}`{}",
+                    suggest(&part, names.iter().map(String::as_str))
+                )));
+            }
+            let count = c.get("count").map(|n| n.usize()).transpose()?;
+            let mut pe = Vec::new();
+            for (k, v) in c.entries()? {
+                if k == "kind" || k == "count" || k == "doc" {
+                    continue;
+                }
+                if lib.param_dim(&part, &k).is_none() {
+                    return Err(v.error(format!(
+                        "unknown parameter `{k}` for kind `{part}`{} (parameters: {})",
+                        suggest(&k, lib.param_names(&part).iter().map(String::as_str)),
+                        lib.param_names(&part).join(", ")
+                    )));
+                }
+                let text = v.scalar_text()?;
+                let expr = match text.strip_prefix('$') {
+                    Some(r) => {
+                        if !params.iter().any(|p: &CompositeParam| p.name == r) {
+                            return Err(v.error(format!("`${r}` refers to no parameter of this part")));
+                        }
+                        ParamExpr::Ref(r.to_string())
+                    }
+                    None => {
+                        // Check the unit now, so the error points at this line.
+                        let dim = lib.param_dim(&part, &k).unwrap();
+                        parse_for(&text, dim).map_err(|e| v.error(e))?;
+                        ParamExpr::Literal(text)
+                    }
+                };
+                pe.push(ParamEntry { name: k, expr, origin: Origin::of(&v) });
+            }
+            components.push(ChildDef { name, part, count, params: pe, origin: Origin::of(&c) });
+        }
+    }
+    let mut connections = Vec::new();
+    if let Some(cn) = node.get("connections") {
+        for item in cn.items()? {
+            connections.push(parse_connection(&item)?);
+        }
+    }
+    let mut ports = BTreeMap::new();
+    if let Some(pn) = node.get("ports") {
+        for (name, p) in pn.entries()? {
+            ports.insert(name, (p.str()?.to_string(), Origin::of(&p)));
+        }
+    }
+    Ok(Composite { params, components, connections, ports, origin: Origin::of(node) })
+}
+
+fn parse_connection(item: &Node) -> Result<ConnDef> {
+    let (list, each) = if item.value.is_mapping() {
+        item.only_keys(&["for", "connect"])?;
+        let f = item.require("for")?;
+        let text = f.str()?;
+        let bad = || f.error(format!("`for` is written `i in 0..50`, got `{text}`"));
+        let (var, range) = text.split_once(" in ").ok_or_else(bad)?;
+        let (a, b) = range.trim().split_once("..").ok_or_else(bad)?;
+        let a: i64 = a.trim().parse().map_err(|_| bad())?;
+        let b: i64 = b.trim().parse().map_err(|_| bad())?;
+        (item.require("connect")?, Some((var.trim().to_string(), a, b)))
+    } else {
+        (item.clone(), None)
+    };
+    let mut ports = Vec::new();
+    for p in list.items()? {
+        ports.push((p.str()?.to_string(), Origin::of(&p)));
+    }
+    if ports.len() < 2 {
+        return Err(list.error("a connection joins at least two ports"));
+    }
+    Ok(ConnDef { ports, each, origin: Origin::of(item) })
+}

@@ -1,0 +1,64 @@
+//! Model loading: library parts, models and scenarios from YAML into a flat list of primitive
+//! instances and connections, with every name and error traced back to its file and line.
+//!
+//! A *library part* is either a primitive kind with parameter values (each with its source) or a
+//! *composite*: a sub-graph of parts with parameters and exposed ports. A *model* is a composite
+//! at the root, with a list of library files and its scenarios. Composites expand when a model
+//! is loaded, keeping names (`car[12].manifold.vent.pilot`).
+
+mod expand;
+pub mod library;
+pub mod scenario;
+
+pub use expand::{Connection, FlatModel, Instance, PortRef};
+pub use library::Library;
+pub use scenario::{Command, Scenario, StopCondition};
+
+use crate::error::Result;
+use crate::yaml::{Node, Source};
+use std::path::{Path, PathBuf};
+
+/// Where library files are looked for, in order: next to the model, `<model dir>/../library`,
+/// `$CONSIST_LIBRARY`, and the crate's own `library/`.
+pub fn library_search_path(model_path: &Path) -> Vec<PathBuf> {
+    let dir = model_path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut v = vec![dir.clone(), dir.join("../library")];
+    if let Ok(p) = std::env::var("CONSIST_LIBRARY") {
+        v.push(PathBuf::from(p));
+    }
+    v.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("library"));
+    v
+}
+
+/// Load a model file: read it, load its library files, expand it into primitives.
+pub fn load(path: &Path) -> Result<FlatModel> {
+    let (src, value) = Source::read(path)?;
+    let root = Node::root(&src, &value);
+    root.only_keys(&["name", "doc", "library", "parameters", "components", "connections", "scenarios"])?;
+    let mut lib = Library::default();
+    if let Some(files) = root.get("library") {
+        let search = library_search_path(path);
+        for item in files.items()? {
+            let name = item.str()?;
+            let found = search.iter().map(|d| d.join(name)).find(|p| p.is_file());
+            let Some(file) = found else {
+                return Err(item.error(format!(
+                    "library file `{name}` not found (looked in {})",
+                    search.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                )));
+            };
+            lib.load_file(&file)?;
+        }
+    }
+    let name = match root.get("name") {
+        Some(n) => n.str()?.to_string(),
+        None => path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+    };
+    let model_part = library::parse_composite(&root, &lib, false)?;
+    let mut flat = expand::expand_model(&lib, &model_part, name)?;
+    if let Some(sc) = root.get("scenarios") {
+        flat.scenarios = scenario::parse_scenarios(&sc)?;
+    }
+    flat.source = Some(src.clone());
+    Ok(flat)
+}

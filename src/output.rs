@@ -1,0 +1,107 @@
+//! Results: `timeseries.csv` (t, then every state and output), `summary.json`, and SVG plots.
+
+use crate::error::{Error, Result};
+use crate::solver::Run;
+use crate::system::System;
+use plotters::prelude::*;
+use std::io::Write;
+use std::path::Path;
+
+pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
+    let path = dir.join("timeseries.csv");
+    let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+    let mut w = std::io::BufWriter::new(f);
+    let mut header = vec!["t".to_string()];
+    header.extend(sys.state_names.iter().cloned());
+    header.extend(sys.output_names.iter().cloned());
+    let io = |e: std::io::Error| Error::io(&path, e);
+    writeln!(w, "{}", header.join(",")).map_err(io)?;
+    for (k, t) in run.times.iter().enumerate() {
+        let mut line = format!("{t}");
+        for v in run.states[k].iter().chain(&run.outputs[k]) {
+            line.push(',');
+            line.push_str(&format!("{v:.9e}"));
+        }
+        writeln!(w, "{line}").map_err(io)?;
+    }
+    Ok(())
+}
+
+pub fn summary_json(sys: &System, run: &Run, scenario: &str) -> serde_json::Value {
+    let last = run.outputs.last().cloned().unwrap_or_default();
+    let finals: serde_json::Map<String, serde_json::Value> =
+        sys.output_names.iter().zip(&last).map(|(n, v)| (n.clone(), serde_json::json!(v))).collect();
+    serde_json::json!({
+        "model": sys.name,
+        "scenario": scenario,
+        "t_end_s": run.t_end,
+        "stop_reason": run.stop_reason,
+        "steps": run.stats.steps,
+        "wall_time_s": run.wall_time_s,
+        "real_time_factor": if run.wall_time_s > 0.0 { run.t_end / run.wall_time_s } else { f64::INFINITY },
+        "n_states": sys.n_states(),
+        "n_algebraic": sys.n_algebraic(),
+        "jacobian_nonzeros": sys.jacobian_nonzeros(),
+        "solver": run.stats,
+        "final_outputs": finals,
+    })
+}
+
+pub fn write_summary(dir: &Path, sys: &System, run: &Run, scenario: &str) -> Result<()> {
+    let path = dir.join("summary.json");
+    let s = serde_json::to_string_pretty(&summary_json(sys, run, scenario)).expect("json");
+    std::fs::write(&path, s).map_err(|e| Error::io(&path, e))
+}
+
+/// A line plot of several series against time, as SVG.
+pub fn plot(path: &Path, title: &str, y_label: &str, t: &[f64], series: &[(String, Vec<f64>)]) -> Result<()> {
+    let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
+    let err = |e: String| Error::io(path, e);
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let t_max = t.last().copied().unwrap_or(1.0).max(1e-9);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, s) in series {
+        for v in s {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+    }
+    if !lo.is_finite() {
+        lo = 0.0;
+        hi = 1.0;
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_max, (lo - pad)..(hi + pad))
+        .map_err(|e| err(e.to_string()))?;
+    chart.configure_mesh().x_desc("t [s]").y_desc(y_label).draw().map_err(|e| err(e.to_string()))?;
+    for (i, (name, s)) in series.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(t.iter().copied().zip(s.iter().copied()), colour.stroke_width(2)))
+            .map_err(|e| err(e.to_string()))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
+/// Default plot of a run: every pressure output in psig.
+pub fn plot_pressures(dir: &Path, sys: &System, run: &Run) -> Result<()> {
+    let mut series = Vec::new();
+    for (k, name) in sys.output_names.iter().enumerate() {
+        if sys.output_units[k] == "Pa" && series.len() < 12 {
+            series.push((name.clone(), run.outputs.iter().map(|o| crate::units::pa_to_psig(o[k])).collect()));
+        }
+    }
+    if series.is_empty() {
+        return Ok(());
+    }
+    plot(&dir.join("pressures.svg"), &format!("{}: pressures", sys.name), "pressure [psig]", &run.times, &series)
+}

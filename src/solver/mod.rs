@@ -1,0 +1,272 @@
+//! The simulation loop: integrate a [`System`] through a [`Scenario`] with TR-BDF2, stopping
+//! exactly at commands, sample times and components' time events, locating zero crossings
+//! (a controller threshold) by re-stepping to them, and restarting cleanly after each event.
+
+pub mod linear;
+pub mod trbdf2;
+
+use crate::error::{Error, Result};
+use crate::model::scenario::{Compare, Scenario};
+use crate::system::{EvalError, System};
+pub use trbdf2::{Stats, Tolerances};
+use trbdf2::{StepFailure, Stepper};
+
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub rtol: f64,
+    pub atol: f64,
+    pub h_initial: f64,
+    pub h_max: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { rtol: 1e-5, atol: 1e-6, h_initial: 1e-4, h_max: f64::INFINITY }
+    }
+}
+
+/// Samples of a run: at t = 0, every `sample_s`, and at the end.
+pub struct Run {
+    pub times: Vec<f64>,
+    pub states: Vec<Vec<f64>>,
+    pub outputs: Vec<Vec<f64>>,
+    pub stats: Stats,
+    pub t_end: f64,
+    pub stop_reason: String,
+    pub wall_time_s: f64,
+}
+
+impl Run {
+    pub fn output(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
+        let k = sys.output_index(name)?;
+        Some(self.outputs.iter().map(|o| o[k]).collect())
+    }
+    pub fn state(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
+        let k = sys.state_names.iter().position(|n| n == name)?;
+        Some(self.states.iter().map(|s| s[k]).collect())
+    }
+}
+
+fn eval_error(t: f64, e: EvalError) -> Error {
+    match e {
+        EvalError::Algebraic(m) => Error::Solver { t, msg: m },
+        EvalError::NotFinite(s) => Error::Solver { t, msg: format!("the derivative of `{s}` is not finite (NaN or infinite)") },
+    }
+}
+
+fn step_error(t: f64, f: StepFailure) -> Error {
+    match f {
+        StepFailure::Eval(e) => eval_error(t, e),
+        StepFailure::Newton => Error::Solver { t, msg: "Newton iteration failed".into() },
+    }
+}
+
+/// A scenario command resolved to the discrete state it sets.
+struct ResolvedCommand {
+    at: f64,
+    index: usize,
+    value: f64,
+}
+
+pub fn resolve_commands(sys: &System, sc: &Scenario) -> Result<Vec<(f64, usize, f64)>> {
+    let mut v = Vec::new();
+    for c in &sc.commands {
+        let idx = sys.discrete_index(&c.target).ok_or_else(|| {
+            c.origin.error(format!(
+                "`{}` is not a settable state of this model{} (settable: {})",
+                c.target,
+                crate::model::library::suggest(&c.target, sys.discrete_names.iter().map(String::as_str)),
+                if sys.discrete_names.len() > 8 { format!("{}, ...", sys.discrete_names[..8].join(", ")) } else { sys.discrete_names.join(", ") }
+            ))
+        })?;
+        v.push((c.at_s, idx, c.value));
+    }
+    Ok(v)
+}
+
+/// Integrate `sys` through `sc`. `progress` is called with the current time now and then.
+pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn FnMut(f64)) -> Result<Run> {
+    let wall = std::time::Instant::now();
+    let commands: Vec<ResolvedCommand> = resolve_commands(sys, sc)?.into_iter().map(|(at, index, value)| ResolvedCommand { at, index, value }).collect();
+    let until = match &sc.until {
+        Some(u) => Some((
+            sys.output_index(&u.output).ok_or_else(|| {
+                u.origin.error(format!(
+                    "`{}` is not an output of this model{}",
+                    u.output,
+                    crate::model::library::suggest(&u.output, sys.output_names.iter().map(String::as_str))
+                ))
+            })?,
+            u.compare,
+            u.value,
+        )),
+        None => None,
+    };
+    let mut st = Stepper::new(sys, Tolerances { rtol: opts.rtol, atol: opts.atol }).map_err(|e| Error::Solver { t: 0.0, msg: e })?;
+    let t_end = sc.duration_s;
+    let mut t = 0.0;
+    let mut y = sys.y0.clone();
+    let mut d = sys.d0.clone();
+    let mut next_cmd = 0;
+    let eps_t = |t: f64| 1e-12 * t.abs().max(1.0);
+
+    let apply_commands = |t: f64, next_cmd: &mut usize, d: &mut Vec<f64>| {
+        while *next_cmd < commands.len() && commands[*next_cmd].at <= t + eps_t(t) {
+            d[commands[*next_cmd].index] = commands[*next_cmd].value;
+            *next_cmd += 1;
+        }
+    };
+    apply_commands(t, &mut next_cmd, &mut d);
+    sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
+
+    let mut run = Run { times: Vec::new(), states: Vec::new(), outputs: Vec::new(), stats: Stats::default(), t_end: 0.0, stop_reason: "duration".into(), wall_time_s: 0.0 };
+    let mut out = vec![0.0; sys.output_names.len()];
+    let mut record = |st: &mut Stepper, t: f64, y: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
+        sys.outputs(&mut st.ws, t, y, d, &mut out).map_err(|e| eval_error(t, e))?;
+        run.times.push(t);
+        run.states.push(y.to_vec());
+        run.outputs.push(out.clone());
+        Ok(match until {
+            Some((k, Compare::Above, v)) => out[k] > v,
+            Some((k, Compare::Below, v)) => out[k] < v,
+            None => false,
+        })
+    };
+    record(&mut st, t, &y, &d, &mut run)?;
+    let mut n_sample = 1u64;
+    let mut h = opts.h_initial.min(sc.sample_s);
+    let mut g0 = vec![0.0; sys.n_zc];
+    let mut g1 = vec![0.0; sys.n_zc];
+    sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
+    let h_min = 1e-12;
+
+    while t < t_end - eps_t(t_end) {
+        let t_sample = (n_sample as f64 * sc.sample_s).min(t_end);
+        let mut t_stop = t_sample;
+        if next_cmd < commands.len() {
+            t_stop = t_stop.min(commands[next_cmd].at);
+        }
+        if let Some(te) = sys.next_time_event(t, &d) {
+            t_stop = t_stop.min(te);
+        }
+        // One accepted step, h clipped to land on t_stop.
+        let (t1, y1, f1, h_used) = loop {
+            let mut hh = h.min(opts.h_max);
+            let clipped = t + hh >= t_stop - eps_t(t_stop) || t + 1.05 * hh > t_stop;
+            if clipped {
+                hh = t_stop - t;
+            }
+            match st.attempt(t, &y, &d, hh).map_err(|f| step_error(t, f))? {
+                Some((y1, f1, err)) if err <= 1.0 => {
+                    let factor = if err == 0.0 { 4.0 } else { (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
+                    // Keep h when the change is small, so the LU can be reused.
+                    let newh = if (1.0..1.2).contains(&factor) { hh } else { hh * factor };
+                    if !clipped || newh < h {
+                        h = newh;
+                    }
+                    let t1 = if clipped { t_stop } else { t + hh };
+                    break (t1, y1, f1, hh);
+                }
+                Some((_, _, err)) => {
+                    st.stats.rejected_error += 1;
+                    h = hh * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
+                }
+                None => h = hh * 0.25,
+            }
+            if h < h_min {
+                let mut worst: Vec<(f64, usize)> = st.last_error.iter().enumerate().map(|(i, e)| ((e / (st.tol.atol * sys.y_scale[i] + st.tol.rtol * y[i].abs())).abs(), i)).collect();
+                worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+                let names: Vec<String> = worst.iter().take(3).map(|(e, i)| format!("`{}` = {:.6e} (error {:.2e})", sys.state_names[*i], y[*i], e)).collect();
+                return Err(Error::Solver { t, msg: format!("step size collapsed below {h_min:e} s; states that misbehaved: {}", names.join(", ")) });
+            }
+        };
+        // Zero crossings: locate the earliest one by re-stepping from t.
+        let (t1, y1, f1) = if sys.n_zc > 0 {
+            let y1c = y1.clone();
+            sys.zero_crossings(&mut st.ws, t1, &y1c, &d, &mut g1).map_err(|e| eval_error(t1, e))?;
+            let crossed = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (*x > 0.0 && *y <= 0.0) || (*x < 0.0 && *y >= 0.0));
+            if crossed(&g0, &g1) {
+                let (mut lo, mut hi) = (0.0, h_used);
+                let (mut y_hi, mut f_hi) = (y1, f1);
+                let mut g = vec![0.0; sys.n_zc];
+                for _ in 0..40 {
+                    if hi - lo < 1e-7 * hi.max(1e-3) {
+                        break;
+                    }
+                    // Linear interpolation of the first-crossing function, safeguarded by bisection.
+                    let k = (0..sys.n_zc).find(|&k| (g0[k] > 0.0 && g1[k] <= 0.0) || (g0[k] < 0.0 && g1[k] >= 0.0)).unwrap();
+                    let frac = (g0[k] / (g0[k] - g1[k])).clamp(0.05, 0.95);
+                    let mut trial = lo + (hi - lo) * if hi - lo < 0.5 * h_used { 0.5 } else { frac };
+                    if !(trial > lo && trial < hi) {
+                        trial = 0.5 * (lo + hi);
+                    }
+                    let Some((yt, ft, _)) = st.attempt(t, &y, &d, trial).map_err(|f| step_error(t, f))? else { break };
+                    sys.zero_crossings(&mut st.ws, t + trial, &yt, &d, &mut g).map_err(|e| eval_error(t, e))?;
+                    if crossed(&g0, &g) {
+                        hi = trial;
+                        y_hi = yt;
+                        f_hi = ft;
+                        g1.copy_from_slice(&g);
+                    } else {
+                        lo = trial;
+                    }
+                }
+                (t + hi, y_hi, f_hi)
+            } else {
+                (t1, y1, f1)
+            }
+        } else {
+            (t1, y1, f1)
+        };
+        let event_by_crossing = sys.n_zc > 0 && t1 < t_stop - eps_t(t_stop) && {
+            sys.zero_crossings(&mut st.ws, t1, &y1, &d, &mut g1).map_err(|e| eval_error(t1, e))?;
+            true
+        };
+        t = t1;
+        y = y1;
+        st.accepted(f1);
+        let mut event = event_by_crossing;
+        if next_cmd < commands.len() && commands[next_cmd].at <= t + eps_t(t) {
+            apply_commands(t, &mut next_cmd, &mut d);
+            event = true;
+        }
+        if let Some(te) = sys.next_time_event(t - 2.0 * eps_t(t), &d) {
+            if te <= t + eps_t(t) {
+                event = true;
+            }
+        }
+        if sys.n_zc > 0 && !event {
+            sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g1).map_err(|e| eval_error(t, e))?;
+            if g0.iter().zip(&g1).any(|(a, b)| (*a > 0.0 && *b <= 0.0) || (*a < 0.0 && *b >= 0.0)) {
+                event = true;
+            }
+        }
+        if event {
+            let before = d.clone();
+            sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
+            st.stats.events += 1;
+            if d != before {
+                st.restart();
+            }
+        }
+        if sys.n_zc > 0 {
+            sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
+        }
+        if t >= t_sample - eps_t(t_sample) {
+            n_sample += 1;
+            progress(t);
+            if record(&mut st, t, &y, &d, &mut run)? {
+                run.stop_reason = format!("until: {}", sc.until.as_ref().map(|u| u.output.clone()).unwrap_or_default());
+                break;
+            }
+        }
+    }
+    if run.times.last() != Some(&t) {
+        record(&mut st, t, &y, &d, &mut run)?;
+    }
+    run.t_end = t;
+    run.stats = st.stats.clone();
+    run.stats.rhs_evaluations = st.ws.residual_evaluations;
+    run.wall_time_s = wall.elapsed().as_secs_f64();
+    Ok(run)
+}

@@ -1,0 +1,219 @@
+//! TR-BDF2 (Bank et al. 1985; Hosea & Shampine 1996): a one-step, L-stable, second-order
+//! implicit method: a trapezoidal stage to t + γh and a BDF2 stage to t + h, γ = 2 - √2, with the
+//! same Newton matrix W = M - (γ/2) h J for both stages. The local error is estimated from the
+//! three derivative samples and filtered through W (Shampine's device for stiff components).
+//! A one-step method restarts cleanly at events: nothing from before the event is reused.
+
+use super::linear::NewtonMatrix;
+use crate::system::{EvalError, System, Workspace};
+
+pub const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
+const D: f64 = GAMMA / 2.0;
+/// Leading local-error constant of TR-BDF2.
+const ERR_CONST: f64 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
+const NEWTON_MAX_ITER: usize = 7;
+
+pub struct Tolerances {
+    pub rtol: f64,
+    /// Absolute tolerance relative to each state's declared scale.
+    pub atol: f64,
+}
+
+#[derive(Default, Debug, Clone, serde::Serialize)]
+pub struct Stats {
+    pub steps: u64,
+    pub rejected_error: u64,
+    pub rejected_newton: u64,
+    pub jacobians: u64,
+    pub factorizations: u64,
+    pub rhs_evaluations: u64,
+    pub events: u64,
+}
+
+pub enum StepFailure {
+    Newton,
+    Eval(EvalError),
+}
+
+pub struct Stepper<'a> {
+    pub sys: &'a System,
+    pub ws: Workspace,
+    pub w: NewtonMatrix,
+    jac: Vec<Vec<f64>>,
+    jac_fresh: bool,
+    jac_valid: bool,
+    factored_h: f64,
+    pub tol: Tolerances,
+    pub stats: Stats,
+    /// f at the start of the step, valid for (t, y) of the last accepted step.
+    pub f_n: Vec<f64>,
+    pub f_n_valid: bool,
+    weights: Vec<f64>,
+    pub last_error: Vec<f64>,
+}
+
+impl<'a> Stepper<'a> {
+    pub fn new(sys: &'a System, tol: Tolerances) -> Result<Self, String> {
+        let n = sys.n_states();
+        Ok(Stepper {
+            sys,
+            ws: sys.workspace(),
+            w: NewtonMatrix::new(sys)?,
+            jac: sys.jac_cols.iter().map(|c| vec![0.0; c.len()]).collect(),
+            jac_fresh: false,
+            jac_valid: false,
+            factored_h: f64::NAN,
+            tol,
+            stats: Stats::default(),
+            f_n: vec![0.0; n],
+            f_n_valid: false,
+            weights: vec![1.0; n],
+            last_error: vec![0.0; n],
+        })
+    }
+
+    /// Forget everything about the past (after a discrete event).
+    pub fn restart(&mut self) {
+        self.f_n_valid = false;
+        self.jac_valid = false;
+        self.factored_h = f64::NAN;
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
+        self.stats.rhs_evaluations += 1;
+        self.sys.rhs(&mut self.ws, t, y, d, out).map_err(StepFailure::Eval)
+    }
+
+    fn set_weights(&mut self, y: &[f64]) {
+        for i in 0..y.len() {
+            self.weights[i] = 1.0 / (self.tol.atol * self.sys.y_scale[i] + self.tol.rtol * y[i].abs());
+        }
+    }
+
+    /// Weighted max norm.
+    pub fn norm(&self, v: &[f64]) -> f64 {
+        v.iter().zip(&self.weights).map(|(a, w)| (a * w).abs()).fold(0.0, f64::max)
+    }
+
+    pub fn ensure_f_n(&mut self, t: f64, y: &[f64], d: &[f64]) -> Result<(), StepFailure> {
+        if !self.f_n_valid {
+            let mut f = std::mem::take(&mut self.f_n);
+            let r = self.rhs(t, y, d, &mut f);
+            self.f_n = f;
+            r?;
+            self.f_n_valid = true;
+        }
+        Ok(())
+    }
+
+    fn update_jacobian(&mut self, t: f64, y: &[f64], d: &[f64]) -> Result<(), StepFailure> {
+        self.ensure_f_n(t, y, d)?;
+        let f0 = self.f_n.clone();
+        self.sys.jacobian(&mut self.ws, t, y, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
+        self.stats.jacobians += 1;
+        self.stats.rhs_evaluations += self.sys.colours.len() as u64;
+        self.jac_fresh = true;
+        self.jac_valid = true;
+        self.factored_h = f64::NAN;
+        Ok(())
+    }
+
+    fn factor(&mut self, h: f64) -> Result<(), StepFailure> {
+        if self.factored_h != h {
+            self.w.factor(D * h, &self.jac).map_err(|e| StepFailure::Eval(EvalError::NotFinite(e)))?;
+            self.stats.factorizations += 1;
+            self.factored_h = h;
+        }
+        Ok(())
+    }
+
+    /// Solve M (x - base) - D h (f_fixed + f(x)) = 0 for one stage by simplified Newton,
+    /// `mass_rhs` = M base + D h f_fixed precomputed.
+    fn stage(&mut self, t: f64, h: f64, x: &mut [f64], mass_rhs: &[f64], d: &[f64], fx: &mut [f64]) -> Result<bool, StepFailure> {
+        let n = x.len();
+        let mut mx = vec![0.0; n];
+        let mut prev = f64::INFINITY;
+        for it in 0..NEWTON_MAX_ITER {
+            self.rhs(t, x, d, fx)?;
+            self.w.mass_times(self.sys, x, &mut mx);
+            let mut r: Vec<f64> = (0..n).map(|i| mass_rhs[i] + D * h * fx[i] - mx[i]).collect();
+            self.w.solve(&mut r);
+            let dn = self.norm(&r);
+            for i in 0..n {
+                x[i] += r[i];
+            }
+            if !dn.is_finite() {
+                return Ok(false);
+            }
+            if dn < 1e-3 || (it > 0 && dn * (dn / prev) / (1.0 - (dn / prev).min(0.9)) < 0.02) {
+                self.rhs(t, x, d, fx)?;
+                return Ok(true);
+            }
+            if it > 1 && dn > 0.9 * prev {
+                return Ok(false);
+            }
+            prev = dn;
+        }
+        Ok(false)
+    }
+
+    /// One attempt of a step of size h from (t, y). Returns the new state, the derivative there
+    /// and the weighted error norm, or `None` when Newton failed.
+    pub fn attempt(&mut self, t: f64, y: &[f64], d: &[f64], h: f64) -> Result<Option<(Vec<f64>, Vec<f64>, f64)>, StepFailure> {
+        let n = y.len();
+        self.ensure_f_n(t, y, d)?;
+        if !self.jac_valid {
+            self.update_jacobian(t, y, d)?;
+        }
+        self.set_weights(y);
+        loop {
+            self.factor(h)?;
+            // Stage 1: trapezoid to t + γh.
+            let mut my = vec![0.0; n];
+            self.w.mass_times(self.sys, y, &mut my);
+            let rhs1: Vec<f64> = (0..n).map(|i| my[i] + D * h * self.f_n[i]).collect();
+            let mut yg = y.to_vec();
+            let mut fg = vec![0.0; n];
+            let ok1 = self.stage(t + GAMMA * h, h, &mut yg, &rhs1, d, &mut fg)?;
+            let mut ok2 = false;
+            let mut y1 = vec![0.0; n];
+            let mut f1 = vec![0.0; n];
+            if ok1 {
+                // Stage 2: BDF2 to t + h.
+                let ag = 1.0 / (GAMMA * (2.0 - GAMMA));
+                let an = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
+                let comb: Vec<f64> = (0..n).map(|i| ag * yg[i] - an * y[i]).collect();
+                let mut rhs2 = vec![0.0; n];
+                self.w.mass_times(self.sys, &comb, &mut rhs2);
+                // predictor: extrapolate through y and yg
+                for i in 0..n {
+                    y1[i] = y[i] + (yg[i] - y[i]) / GAMMA;
+                }
+                ok2 = self.stage(t + h, h, &mut y1, &rhs2, d, &mut f1)?;
+            }
+            if ok1 && ok2 {
+                let mut est: Vec<f64> = (0..n)
+                    .map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - self.f_n[i]) / GAMMA))
+                    .collect();
+                self.w.solve(&mut est);
+                let err = self.norm(&est);
+                self.last_error = est;
+                return Ok(Some((y1, f1, err)));
+            }
+            self.stats.rejected_newton += 1;
+            if !self.jac_fresh {
+                self.update_jacobian(t, y, d)?;
+                continue;
+            }
+            return Ok(None);
+        }
+    }
+
+    /// Mark that the Jacobian is from an earlier step (it is reused until Newton struggles).
+    pub fn accepted(&mut self, f1: Vec<f64>) {
+        self.f_n = f1;
+        self.f_n_valid = true;
+        self.jac_fresh = false;
+        self.stats.steps += 1;
+    }
+}

@@ -1,0 +1,387 @@
+//! The flattened system: one state vector, one residual. Evaluating it runs the components'
+//! phases in order and, first, solves the algebraic unknowns (valve-piston strokes, junction
+//! pressures, later coupler coordinates) by Newton-Raphson with a coloured finite-difference
+//! Jacobian, block by block (the blocks are the strongly connected components found at compile
+//! time). The integrator sees an ODE  M ẏ = f(t, y)  with a constant sparse M.
+
+use crate::components::{Component, Ctx, EventIo, Io, Layout, PortKind};
+use nalgebra::{DMatrix, DVector};
+
+pub struct Net {
+    pub kind: PortKind,
+    pub owner: Option<(usize, usize)>,
+    pub unknown: Option<usize>,
+    pub members: Vec<(usize, usize)>,
+    pub name: String,
+}
+
+/// Newton-Raphson settings for the algebraic unknowns.
+pub const ALGEBRAIC_TOLERANCE: f64 = 1e-11; // step, relative to each unknown's scale
+pub const ALGEBRAIC_MAX_ITERATIONS: usize = 40;
+
+pub struct System {
+    pub name: String,
+    pub comps: Vec<Box<dyn Component>>,
+    pub instance_names: Vec<String>,
+    pub instance_kinds: Vec<&'static str>,
+    pub layouts: Vec<Layout>,
+    pub nets: Vec<Net>,
+    pub y0: Vec<f64>,
+    pub y_scale: Vec<f64>,
+    pub state_names: Vec<String>,
+    pub d0: Vec<f64>,
+    pub discrete_names: Vec<String>,
+    pub n_comp_res: usize,
+    pub n_zc: usize,
+    pub output_offset: Vec<usize>,
+    pub output_names: Vec<String>,
+    pub output_units: Vec<&'static str>,
+    pub z_net: Vec<usize>,
+    pub z_scale: Vec<f64>,
+    pub z0: Vec<f64>,
+    pub junctions: Vec<usize>,
+    pub row_of_z: Vec<usize>,
+    /// For each unknown column, the unknowns whose rows it enters.
+    pub z_pattern: Vec<Vec<usize>>,
+    pub z_colours: Vec<Vec<usize>>,
+    pub z_blocks: Vec<Vec<usize>>,
+    /// Constant mass matrix (row, col, value).
+    pub mass: Vec<(usize, usize, f64)>,
+    pub mass_identity: bool,
+    /// Jacobian pattern: for each column (state), the rows it enters.
+    pub jac_cols: Vec<Vec<usize>>,
+    pub colours: Vec<Vec<usize>>,
+    pub n_components_graph: usize,
+    /// Components that own a net (phase 1), have residuals, flows, states.
+    owners: Vec<usize>,
+    discrete_comps: Vec<usize>,
+}
+
+/// Scratch memory for evaluations.
+pub struct Workspace {
+    pot: Vec<f64>,
+    net_flow: Vec<f64>,
+    res: Vec<f64>,
+    res_base: Vec<f64>,
+    dydt_scratch: Vec<f64>,
+    /// Algebraic unknowns: the last converged values, the warm start of the next solve.
+    pub z: Vec<f64>,
+    zjac: Vec<f64>,
+    pub residual_evaluations: u64,
+}
+
+#[derive(Debug)]
+pub enum EvalError {
+    /// Newton on the algebraic unknowns did not converge; names the worst unknown.
+    Algebraic(String),
+    /// A derivative is not finite; names the state.
+    NotFinite(String),
+}
+
+impl System {
+    pub fn empty(name: String) -> System {
+        System {
+            name,
+            comps: Vec::new(),
+            instance_names: Vec::new(),
+            instance_kinds: Vec::new(),
+            layouts: Vec::new(),
+            nets: Vec::new(),
+            y0: Vec::new(),
+            y_scale: Vec::new(),
+            state_names: Vec::new(),
+            d0: Vec::new(),
+            discrete_names: Vec::new(),
+            n_comp_res: 0,
+            n_zc: 0,
+            output_offset: Vec::new(),
+            output_names: Vec::new(),
+            output_units: Vec::new(),
+            z_net: Vec::new(),
+            z_scale: Vec::new(),
+            z0: Vec::new(),
+            junctions: Vec::new(),
+            row_of_z: Vec::new(),
+            z_pattern: Vec::new(),
+            z_colours: Vec::new(),
+            z_blocks: Vec::new(),
+            mass: Vec::new(),
+            mass_identity: true,
+            jac_cols: Vec::new(),
+            colours: Vec::new(),
+            n_components_graph: 0,
+            owners: Vec::new(),
+            discrete_comps: Vec::new(),
+        }
+    }
+
+    pub(crate) fn finish(&mut self) {
+        self.owners = (0..self.comps.len())
+            .filter(|&c| self.comps[c].ports().iter().any(|p| p.role == crate::components::PortRole::Owner))
+            .collect();
+        self.discrete_comps = (0..self.comps.len())
+            .filter(|&c| !self.comps[c].discrete_states().is_empty() || self.comps[c].n_zero_crossings() > 0)
+            .collect();
+    }
+
+    pub fn n_states(&self) -> usize {
+        self.y0.len()
+    }
+    pub fn n_algebraic(&self) -> usize {
+        self.z_net.len()
+    }
+    pub fn jacobian_nonzeros(&self) -> usize {
+        self.jac_cols.iter().map(Vec::len).sum()
+    }
+
+    pub fn workspace(&self) -> Workspace {
+        let n_rows = self.n_comp_res + self.junctions.len();
+        Workspace {
+            pot: vec![0.0; self.nets.len()],
+            net_flow: vec![0.0; self.nets.len()],
+            res: vec![0.0; n_rows],
+            res_base: vec![0.0; n_rows],
+            dydt_scratch: vec![0.0; self.n_states()],
+            z: self.z0.clone(),
+            zjac: Vec::new(),
+            residual_evaluations: 0,
+        }
+    }
+
+    pub fn discrete_index(&self, name: &str) -> Option<usize> {
+        self.discrete_names.iter().position(|n| n == name)
+    }
+    pub fn output_index(&self, name: &str) -> Option<usize> {
+        self.output_names.iter().position(|n| n == name)
+    }
+    pub fn instance_index(&self, name: &str) -> Option<usize> {
+        self.instance_names.iter().position(|n| n == name)
+    }
+
+    /// Phases 1-3 (and 4 when `dydt` is given) at the unknowns `z`.
+    fn phases(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], z: &[f64], dydt: Option<&mut [f64]>) {
+        for (k, &net) in self.z_net.iter().enumerate() {
+            ws.pot[net] = z[k];
+        }
+        ws.net_flow.iter_mut().for_each(|v| *v = 0.0);
+        let mut scratch = std::mem::take(&mut ws.dydt_scratch);
+        let full = dydt.is_some();
+        let dy: &mut [f64] = match dydt {
+            Some(d) => d,
+            None => &mut scratch,
+        };
+        {
+            let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: dy };
+            for &c in &self.owners {
+                self.comps[c].potentials(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
+            }
+            for (c, comp) in self.comps.iter().enumerate() {
+                let mut io = Io { ctx: &mut ctx, lay: &self.layouts[c] };
+                comp.residuals(&mut io);
+                comp.flows(&mut io);
+            }
+            for (j, &net) in self.junctions.iter().enumerate() {
+                ctx.res[self.n_comp_res + j] = ctx.net_flow[net];
+            }
+            if full {
+                for (c, comp) in self.comps.iter().enumerate() {
+                    comp.derivatives(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
+                }
+            }
+        }
+        ws.dydt_scratch = scratch;
+        ws.residual_evaluations += 1;
+    }
+
+    /// Residual row matched to unknown k, scaled so that 1 means one scale unit of that unknown.
+    fn row(&self, ws: &Workspace, k: usize) -> f64 {
+        ws.res[self.row_of_z[k]]
+    }
+
+    /// Solve the algebraic unknowns for (t, y, d) by Newton-Raphson, warm-started from `ws.z`.
+    pub fn solve_algebraic(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64]) -> Result<(), EvalError> {
+        let n_z = self.z_net.len();
+        if n_z == 0 {
+            return Ok(());
+        }
+        let mut z = std::mem::take(&mut ws.z);
+        let mut zp = z.clone();
+        if ws.zjac.len() != n_z * 0 + self.z_pattern.iter().map(Vec::len).sum::<usize>() {
+            ws.zjac = vec![0.0; self.z_pattern.iter().map(Vec::len).sum()];
+        }
+        let mut result = Err(EvalError::Algebraic(String::new()));
+        for _iter in 0..ALGEBRAIC_MAX_ITERATIONS {
+            self.phases(ws, t, y, d, &z, None);
+            let g: Vec<f64> = (0..n_z).map(|k| self.row(ws, k)).collect();
+            ws.res_base.copy_from_slice(&ws.res);
+            // Coloured finite-difference Jacobian dg/dz.
+            let mut jac: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n_z]; // per column: (row-unknown, value)
+            for group in &self.z_colours {
+                zp.copy_from_slice(&z);
+                for &j in group {
+                    zp[j] += self.z_scale[j] * 1e-7 + z[j].abs() * 1e-8;
+                }
+                self.phases(ws, t, y, d, &zp, None);
+                for &j in group {
+                    let h = zp[j] - z[j];
+                    for &k in &self.z_pattern[j] {
+                        jac[j].push((k, (self.row(ws, k) - g[k]) / h));
+                    }
+                }
+            }
+            let mut max_step: f64 = 0.0;
+            let mut worst = 0;
+            for block in &self.z_blocks {
+                let n = block.len();
+                let pos = |k: usize| block.iter().position(|&b| b == k);
+                let mut a = DMatrix::<f64>::zeros(n, n);
+                let mut b = DVector::<f64>::zeros(n);
+                for (bi, &k) in block.iter().enumerate() {
+                    b[bi] = -g[k];
+                    for &(row, v) in &jac[k] {
+                        if let Some(ri) = pos(row) {
+                            a[(ri, bi)] = v;
+                        }
+                    }
+                }
+                let step = if n == 1 {
+                    if a[(0, 0)] == 0.0 { None } else { Some(DVector::from_element(1, b[0] / a[(0, 0)])) }
+                } else {
+                    a.lu().solve(&b)
+                };
+                let Some(step) = step else {
+                    ws.z = z;
+                    return Err(EvalError::Algebraic(format!("singular Jacobian for unknown `{}`", self.nets[self.z_net[block[0]]].name)));
+                };
+                for (bi, &k) in block.iter().enumerate() {
+                    z[k] += step[bi];
+                    let s = (step[bi] / self.z_scale[k]).abs();
+                    if !(s <= max_step) {
+                        max_step = if s.is_nan() { f64::INFINITY } else { s };
+                        worst = k;
+                    }
+                }
+            }
+            if max_step < ALGEBRAIC_TOLERANCE {
+                result = Ok(());
+                break;
+            }
+            if !max_step.is_finite() {
+                break;
+            }
+            result = Err(EvalError::Algebraic(format!(
+                "Newton-Raphson on `{}` did not converge (last step {:.3e} of its scale)",
+                self.nets[self.z_net[worst]].name, max_step
+            )));
+        }
+        ws.z = z;
+        result
+    }
+
+    /// f(t, y): solve the algebraic unknowns, then the state derivatives.
+    pub fn rhs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], dydt: &mut [f64]) -> Result<(), EvalError> {
+        self.solve_algebraic(ws, t, y, d)?;
+        let z = std::mem::take(&mut ws.z);
+        self.phases(ws, t, y, d, &z, Some(dydt));
+        ws.z = z;
+        if let Some(k) = dydt.iter().position(|v| !v.is_finite()) {
+            return Err(EvalError::NotFinite(self.state_names[k].clone()));
+        }
+        Ok(())
+    }
+
+    /// Potentials of every net after a full evaluation at (t, y, d).
+    pub fn potentials(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64]) -> Result<Vec<f64>, EvalError> {
+        let mut dy = vec![0.0; self.n_states()];
+        self.rhs(ws, t, y, d, &mut dy)?;
+        Ok(ws.pot.clone())
+    }
+
+    /// Outputs of every component at (t, y, d).
+    pub fn outputs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+        let mut dy = vec![0.0; self.n_states()];
+        self.rhs(ws, t, y, d, &mut dy)?;
+        let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
+        for (c, comp) in self.comps.iter().enumerate() {
+            let n = comp.outputs().len();
+            if n == 0 {
+                continue;
+            }
+            let off = self.output_offset[c];
+            comp.eval_outputs(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut out[off..off + n]);
+        }
+        Ok(())
+    }
+
+    /// Zero-crossing functions at (t, y, d); `ws` must hold a full evaluation at this point.
+    pub fn zero_crossings(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        if self.n_zc == 0 {
+            return Ok(());
+        }
+        let mut dy = vec![0.0; self.n_states()];
+        self.rhs(ws, t, y, d, &mut dy)?;
+        let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
+        for &c in &self.discrete_comps {
+            let n = self.comps[c].n_zero_crossings();
+            if n == 0 {
+                continue;
+            }
+            let off = self.layouts[c].zero_crossing_offset;
+            self.comps[c].zero_crossings(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut g[off..off + n]);
+        }
+        Ok(())
+    }
+
+    /// Earliest time event requested by a component after `t`.
+    pub fn next_time_event(&self, t: f64, d: &[f64]) -> Option<f64> {
+        self.discrete_comps
+            .iter()
+            .filter_map(|&c| {
+                let lay = &self.layouts[c];
+                let n = self.comps[c].discrete_states().len();
+                self.comps[c].next_time_event(t, &d[lay.discrete_offset..lay.discrete_offset + n])
+            })
+            .filter(|&te| te > t)
+            .min_by(|a, b| a.total_cmp(b))
+    }
+
+    /// Event iteration: update discrete states until none changes (Modelica's event iteration).
+    pub fn update_discrete(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &mut Vec<f64>) -> Result<usize, String> {
+        for round in 0..50 {
+            let pot = self.potentials(ws, t, y, d).map_err(|e| format!("{e:?}"))?;
+            let before = d.clone();
+            for &c in &self.discrete_comps {
+                let mut io = EventIo { t, y, pot: &pot, d, lay: &self.layouts[c] };
+                self.comps[c].update_discrete(&mut io);
+            }
+            if *d == before {
+                return Ok(round);
+            }
+        }
+        Err("discrete states keep changing at one instant (event chattering)".into())
+    }
+
+    /// Coloured finite-difference Jacobian of f at (t, y), values in the order of `jac_cols`.
+    pub fn jacobian(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], f0: &[f64], values: &mut [Vec<f64>]) -> Result<(), EvalError> {
+        let n = self.n_states();
+        let mut yp = y.to_vec();
+        let mut fp = vec![0.0; n];
+        let z_base = ws.z.clone();
+        for group in &self.colours {
+            for &j in group {
+                yp[j] = y[j] + (y[j].abs() * 1e-7).max(self.y_scale[j] * 1e-7);
+            }
+            ws.z.copy_from_slice(&z_base);
+            self.rhs(ws, t, &yp, d, &mut fp)?;
+            for &j in group {
+                let h = yp[j] - y[j];
+                for (k, &r) in self.jac_cols[j].iter().enumerate() {
+                    values[j][k] = (fp[r] - f0[r]) / h;
+                }
+                yp[j] = y[j];
+            }
+        }
+        ws.z.copy_from_slice(&z_base);
+        Ok(())
+    }
+}

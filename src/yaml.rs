@@ -1,0 +1,275 @@
+//! All YAML parsing lives here (serde_yaml 0.9), so a maintained fork can replace it in one place.
+//!
+//! Documents are read into [`serde_yaml::Value`]; syntax errors carry serde_yaml's line and column.
+//! Semantic errors found later carry a field path; [`Source::locate`] turns the path back into a line
+//! and column by walking the text again with a deserializer that stops at that path, so every error
+//! names the file, the line and the field.
+
+use crate::error::{Error, Location};
+use serde::de::{self, DeserializeSeed, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use serde_yaml::Value;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+/// One segment of a field path.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+/// A field path inside one document, such as `components.tank_a.volume` or `connections[2]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FieldPath(pub Vec<Seg>);
+
+impl FieldPath {
+    pub fn key(&self, k: &str) -> FieldPath {
+        let mut p = self.clone();
+        p.0.push(Seg::Key(k.to_string()));
+        p
+    }
+    pub fn index(&self, i: usize) -> FieldPath {
+        let mut p = self.clone();
+        p.0.push(Seg::Index(i));
+        p
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, s) in self.0.iter().enumerate() {
+            match s {
+                Seg::Key(k) if i == 0 => write!(f, "{k}")?,
+                Seg::Key(k) => write!(f, ".{k}")?,
+                Seg::Index(n) => write!(f, "[{n}]")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A YAML file read into memory, kept so that errors can be located in it.
+#[derive(Debug)]
+pub struct Source {
+    pub path: PathBuf,
+    pub text: String,
+}
+
+const FOUND: &str = "\u{1}consist-locate-found";
+
+impl Source {
+    pub fn read(path: &Path) -> Result<(Rc<Source>, Value), Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_text(path, text)
+    }
+
+    pub fn from_text(path: &Path, text: String) -> Result<(Rc<Source>, Value), Error> {
+        let value: Value = serde_yaml::from_str(&text).map_err(|e| {
+            let loc = e.location();
+            let msg = e.to_string();
+            // serde_yaml appends " at line L column C"; we print the location ourselves.
+            let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+            Error::Input {
+                loc: Location {
+                    file: path.to_path_buf(),
+                    line: loc.as_ref().map(|l| l.line()),
+                    column: loc.as_ref().map(|l| l.column()),
+                    field: String::new(),
+                },
+                msg: format!("YAML syntax error: {msg}"),
+            }
+        })?;
+        Ok((Rc::new(Source { path: path.to_path_buf(), text }), value))
+    }
+
+    /// Line and column (1-based) where the value at `path` starts, if the path exists.
+    pub fn locate(&self, path: &FieldPath) -> Option<(usize, usize)> {
+        let de = serde_yaml::Deserializer::from_str(&self.text);
+        match (Locate { path: &path.0 }).deserialize(de) {
+            Err(e) if e.to_string().starts_with(FOUND) => e.location().map(|l| (l.line(), l.column())),
+            _ => {
+                // The exact path is absent (a missing field): point at its parent instead.
+                if path.0.is_empty() {
+                    None
+                } else {
+                    self.locate(&FieldPath(path.0[..path.0.len() - 1].to_vec()))
+                }
+            }
+        }
+    }
+
+    /// An input error at `path` in this file.
+    pub fn error(&self, path: &FieldPath, msg: impl Into<String>) -> Error {
+        let (line, column) = match self.locate(path) {
+            Some((l, c)) => (Some(l), Some(c)),
+            None => (None, None),
+        };
+        Error::Input {
+            loc: Location { file: self.path.clone(), line, column, field: path.to_string() },
+            msg: msg.into(),
+        }
+    }
+}
+
+struct Locate<'a> {
+    path: &'a [Seg],
+}
+
+impl<'de> DeserializeSeed<'de> for Locate<'_> {
+    type Value = ();
+    fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        if self.path.is_empty() {
+            // Raised before consuming the value: serde_yaml marks it with the value's position.
+            return Err(de::Error::custom(FOUND));
+        }
+        d.deserialize_any(LocateVisitor { path: self.path })
+    }
+}
+
+struct LocateVisitor<'a> {
+    path: &'a [Seg],
+}
+
+impl<'de> Visitor<'de> for LocateVisitor<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("any")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+        while let Some(key) = map.next_key::<Value>()? {
+            let matches = match (&self.path[0], &key) {
+                (Seg::Key(k), Value::String(s)) => k == s,
+                (Seg::Key(k), other) => serde_yaml::to_string(other).map(|s| s.trim() == k).unwrap_or(false),
+                _ => false,
+            };
+            if matches {
+                map.next_value_seed(Locate { path: &self.path[1..] })?;
+            } else {
+                map.next_value::<IgnoredAny>()?;
+            }
+        }
+        Err(de::Error::custom("not found"))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+        let mut i = 0;
+        loop {
+            if self.path[0] == Seg::Index(i) {
+                seq.next_element_seed(Locate { path: &self.path[1..] })?;
+                return Err(de::Error::custom("not found"));
+            }
+            if seq.next_element::<IgnoredAny>()?.is_none() {
+                return Err(de::Error::custom("not found"));
+            }
+            i += 1;
+        }
+    }
+    fn visit_bool<E: de::Error>(self, _: bool) -> Result<(), E> {
+        Err(E::custom("not found"))
+    }
+    fn visit_i64<E: de::Error>(self, _: i64) -> Result<(), E> {
+        Err(E::custom("not found"))
+    }
+    fn visit_u64<E: de::Error>(self, _: u64) -> Result<(), E> {
+        Err(E::custom("not found"))
+    }
+    fn visit_f64<E: de::Error>(self, _: f64) -> Result<(), E> {
+        Err(E::custom("not found"))
+    }
+    fn visit_str<E: de::Error>(self, _: &str) -> Result<(), E> {
+        Err(E::custom("not found"))
+    }
+    fn visit_unit<E: de::Error>(self) -> Result<(), E> {
+        Err(E::custom("not found"))
+    }
+}
+
+/// A value together with where it came from, for error messages during model loading.
+#[derive(Clone)]
+pub struct Node<'a> {
+    pub src: &'a Rc<Source>,
+    pub value: &'a Value,
+    pub path: FieldPath,
+}
+
+impl<'a> Node<'a> {
+    pub fn root(src: &'a Rc<Source>, value: &'a Value) -> Self {
+        Node { src, value, path: FieldPath::default() }
+    }
+    pub fn error(&self, msg: impl Into<String>) -> Error {
+        self.src.error(&self.path, msg)
+    }
+    pub fn get(&self, key: &str) -> Option<Node<'a>> {
+        self.value.as_mapping()?.get(key).map(|v| Node { src: self.src, value: v, path: self.path.key(key) })
+    }
+    pub fn require(&self, key: &str) -> Result<Node<'a>, Error> {
+        self.get(key).ok_or_else(|| self.error(format!("missing field `{key}`")))
+    }
+    /// Entries of a mapping with string keys, in file order.
+    pub fn entries(&self) -> Result<Vec<(String, Node<'a>)>, Error> {
+        let map = self.value.as_mapping().ok_or_else(|| self.error("expected a mapping"))?;
+        map.iter()
+            .map(|(k, v)| {
+                let key = match k {
+                    Value::String(s) => s.clone(),
+                    other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+                };
+                Ok((key.clone(), Node { src: self.src, value: v, path: self.path.key(&key) }))
+            })
+            .collect()
+    }
+    pub fn items(&self) -> Result<Vec<Node<'a>>, Error> {
+        let seq = self.value.as_sequence().ok_or_else(|| self.error("expected a list"))?;
+        Ok(seq.iter().enumerate().map(|(i, v)| Node { src: self.src, value: v, path: self.path.index(i) }).collect())
+    }
+    pub fn str(&self) -> Result<&'a str, Error> {
+        self.value.as_str().ok_or_else(|| self.error("expected a string"))
+    }
+    /// A scalar as text (numbers included), for unit parsing.
+    pub fn scalar_text(&self) -> Result<String, Error> {
+        match self.value {
+            Value::String(s) => Ok(s.clone()),
+            Value::Number(n) => Ok(n.to_string()),
+            Value::Bool(b) => Ok(if *b { "1".into() } else { "0".into() }),
+            _ => Err(self.error("expected a number or a quantity such as \"90 psig\"")),
+        }
+    }
+    pub fn usize(&self) -> Result<usize, Error> {
+        self.value.as_u64().map(|v| v as usize).ok_or_else(|| self.error("expected a non-negative integer"))
+    }
+    /// Reject keys other than `allowed`, so a typo never passes silently.
+    pub fn only_keys(&self, allowed: &[&str]) -> Result<(), Error> {
+        for (k, n) in self.entries()? {
+            if !allowed.contains(&k.as_str()) {
+                return Err(n.error(format!("unknown field `{k}` (expected one of: {})", allowed.join(", "))));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locates_nested_fields() {
+        let text = "a: 1\ncomponents:\n  tank:\n    volume: \"40 L\"\n    p0: 3\nlist:\n  - x\n  - {y: 2}\n";
+        let (src, _) = Source::from_text(Path::new("m.yaml"), text.to_string()).unwrap();
+        let p = FieldPath::default().key("components").key("tank").key("p0");
+        assert_eq!(src.locate(&p).map(|l| l.0), Some(5));
+        let p = FieldPath::default().key("list").index(1).key("y");
+        assert_eq!(src.locate(&p).map(|l| l.0), Some(8));
+        // missing field falls back to the parent mapping's position
+        let p = FieldPath::default().key("components").key("tank").key("nothing");
+        assert!(src.locate(&p).is_some());
+    }
+
+    #[test]
+    fn syntax_error_has_line() {
+        let err = Source::from_text(Path::new("bad.yaml"), "a: [1, 2\nb: 3\n".into()).unwrap_err();
+        let s = err.to_string();
+        assert!(s.starts_with("bad.yaml:"), "{s}");
+        assert!(s.contains("syntax"), "{s}");
+    }
+}
