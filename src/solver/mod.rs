@@ -226,6 +226,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         y = y1;
         st.accepted(f1);
         let mut event = event_by_crossing;
+        let d_before_event = d.clone();
         if next_cmd < commands.len() && commands[next_cmd].at <= t + eps_t(t) {
             apply_commands(t, &mut next_cmd, &mut d);
             event = true;
@@ -242,10 +243,10 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             }
         }
         if event {
-            let before = d.clone();
             sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
             st.stats.events += 1;
-            if d != before {
+            if d != d_before_event {
+                // f, the Jacobian and the LU all belong to the old discrete state.
                 st.restart();
             }
         }

@@ -52,8 +52,8 @@ impl Component for Orifice {
     }
     fn flows(&self, io: &mut Io) {
         let m = if io.discrete(0) > 0.5 { orifice_flow(self.area, io.p(0), io.p(1)) } else { 0.0 };
-        io.add_flow(0, -m);
-        io.add_flow(1, m);
+        io.add_flow(0, m);
+        io.add_flow(1, -m);
     }
     fn eval_outputs(&self, io: &mut Io, out: &mut [f64]) {
         out[0] = if io.discrete(0) > 0.5 { orifice_flow(self.area, io.p(0), io.p(1)) } else { 0.0 };
@@ -97,12 +97,12 @@ impl Component for SolenoidPilot {
     fn flows(&self, io: &mut Io) {
         if io.p(3) > 0.5 {
             let m = orifice_flow(self.supply_area, io.p(0), io.p(1));
-            io.add_flow(0, -m);
-            io.add_flow(1, m);
+            io.add_flow(0, m);
+            io.add_flow(1, -m);
         } else {
             let m = orifice_flow(self.exhaust_area, io.p(1), io.p(2));
-            io.add_flow(1, -m);
-            io.add_flow(2, m);
+            io.add_flow(1, m);
+            io.add_flow(2, -m);
         }
     }
 }

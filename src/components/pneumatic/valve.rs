@@ -125,8 +125,8 @@ impl Component for ValvePassage {
     }
     fn flows(&self, io: &mut Io) {
         let m = crate::physics::orifice_flow(self.area(io.p(2)), io.p(0), io.p(1));
-        io.add_flow(0, -m);
-        io.add_flow(1, m);
+        io.add_flow(0, m);
+        io.add_flow(1, -m);
     }
     fn eval_outputs(&self, io: &mut Io, out: &mut [f64]) {
         out[0] = self.area(io.p(2));
