@@ -43,3 +43,72 @@ parts:
       command: pilot.command
       inlet: passage.a
       outlet: passage.b
+
+  ecp_cutout_valve:
+    doc: >
+      The cut-out valve: open at rest (the conventional control valve feeds the cylinder), closed
+      when its solenoid is energised in ECP mode (thesis section 3.2, eq. 21-28).
+    parameters:
+      pilot_area: {dim: area, value: "0.00314 cm2", source: "thesis Table 2, auxiliary reservoir and cut-out valve upper chamber connecting area"}
+      passage_diameter: {dim: length, value: "1 cm", source: "thesis Table 2, diameter of the passage section, cut-out valve"}
+      max_stroke: {dim: length, value: "0.1 cm", source: "thesis Table 2, maximum displacement of the cut-out valve"}
+    components:
+      valve: {kind: ecp_manifold_valve, pilot_area: $pilot_area, exhaust_area: $pilot_area, passage_diameter: $passage_diameter, max_stroke: $max_stroke, open_at_rest: 1}
+    ports:
+      supply: valve.supply
+      lower: valve.lower
+      atmosphere: valve.atmosphere
+      middle: valve.middle
+      command: valve.command
+      inlet: valve.inlet
+      outlet: valve.outlet
+
+  ecp_car_control_device:
+    kind: car_control_device
+    parameters:
+      full_service: {value: "64 psig", source: "S-4200 via thesis section 2.3: 100 % TBC is the full-service cylinder pressure, 64 psig"}
+      band: {value: "1.0 psi", source: "our choice: half the S-4200 tolerance of +-2 psi, so a held pressure stays inside it"}
+      lead: {value: "0.3 psi", source: "our choice: stops the fill short of the target by the overshoot of the ~20 ms pilot-vent lag"}
+      recharge_threshold: {value: "90 psig", source: "thesis section 2.3 / Table 1: reservoirs recharged to the operating pressure"}
+      recharge_hysteresis: {value: "0.5 psi", source: "our choice: avoids charging-valve chatter at the threshold"}
+      pipe_emergency_threshold: {value: "45 psig", source: "our choice (no value in the thesis): well below any service reduction (at most 26 psi from 90 psig, 49 CFR 232)"}
+      sampling_period: {value: "0 s", source: "our choice: decisions at threshold crossings (continuous-time logic)"}
+      ecp_mode: {value: 1, source: "ECP mode: cut-out valve energised (thesis section 2.3)"}
+
+  ecp_car:
+    doc: >
+      A stand-alone ECP car (thesis Fig. 10-12): auxiliary and emergency reservoirs, brake
+      cylinder, the four-valve manifold, the CCD and the charging valves from the brake pipe.
+      Ports: `brake_pipe` (the car's branch pipe), `tbc` (the trainline's brake command).
+    components:
+      auxiliary_reservoir: {kind: auxiliary_reservoir}
+      emergency_reservoir: {kind: emergency_reservoir}
+      brake_cylinder: {kind: freight_brake_cylinder}
+      atmosphere: {kind: atmosphere}
+      ccd: {kind: ecp_car_control_device}
+      cutout: {kind: ecp_cutout_valve}
+      vent: {kind: ecp_manifold_valve}
+      application: {kind: ecp_manifold_valve}
+      emergency: {kind: ecp_manifold_valve}
+      charge_auxiliary: {kind: solenoid_valve, area: "0.0201 cm2", check: 1}
+      charge_emergency: {kind: solenoid_valve, area: "0.0201 cm2", check: 1}
+      control_valve_port: {kind: reservoir, volume: "0.1 L", p0: "0 psig"}
+    connections:
+      - [auxiliary_reservoir.port, ccd.auxiliary, charge_auxiliary.b, application.inlet,
+         cutout.supply, cutout.lower, vent.supply, vent.lower, application.supply, application.lower,
+         emergency.supply, emergency.lower]
+      - [emergency_reservoir.port, ccd.emergency, charge_emergency.b, emergency.inlet]
+      - [brake_cylinder.port, ccd.cylinder, application.outlet, emergency.outlet, vent.inlet, cutout.outlet]
+      - [atmosphere.port, vent.outlet, cutout.atmosphere, cutout.middle, vent.atmosphere, vent.middle,
+         application.atmosphere, application.middle, emergency.atmosphere, emergency.middle]
+      - [cutout.inlet, control_valve_port.port]
+      - [charge_auxiliary.a, charge_emergency.a, ccd.brake_pipe]
+      - [ccd.cutout_solenoid, cutout.command]
+      - [ccd.vent_solenoid, vent.command]
+      - [ccd.application_solenoid, application.command]
+      - [ccd.emergency_solenoid, emergency.command]
+      - [ccd.charge_auxiliary, charge_auxiliary.command]
+      - [ccd.charge_emergency, charge_emergency.command]
+    ports:
+      brake_pipe: charge_auxiliary.a
+      tbc: ccd.tbc

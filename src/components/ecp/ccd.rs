@@ -1,0 +1,217 @@
+//! The car control device (CCD, thesis section 2.3): a logic controller that compares the brake
+//! cylinder transducer with the target of the train brake command and drives the four solenoids
+//! of the ECP manifold and the two charging valves.
+//!
+//! - Target: TBC % of the full-service cylinder pressure (64 psig); 120 % (76.8 psig) is
+//!   emergency, which energises the auxiliary and the emergency valves together.
+//! - Lap/apply/release with hysteresis: from lap, apply when the cylinder is `band` below the
+//!   target, release when `band` above; stop applying (releasing) `lead` short of the target, to
+//!   absorb the valve's closing lag. A zero command keeps the vent energised (full release).
+//! - Continuous recharge: a reservoir below `recharge_threshold` - `recharge_hysteresis` opens its
+//!   charging valve; it closes at `recharge_threshold` (the check valve prevents backflow).
+//! - A brake-pipe pressure below `pipe_emergency_threshold` is an emergency too (the pipe carries
+//!   the emergency in the overlay and stand-alone layouts).
+//! - The cut-out solenoid is energised in ECP mode (`ecp_mode: 1`).
+//! Decisions happen at zero crossings of the threshold functions (continuous-time logic), or,
+//! with `sampling_period` > 0, only at sample instants, as a microprocessor polls.
+
+use crate::components::*;
+use crate::units::{psig_to_pa, Dim, PSI_PA};
+
+pub struct CarControlDevice {
+    ports: Vec<PortSpec>,
+    full_service: f64,
+    band: f64,
+    lead: f64,
+    recharge_threshold: f64,
+    recharge_hysteresis: f64,
+    pipe_emergency: f64,
+    sampling_period: f64,
+    ecp_mode: bool,
+}
+
+// Ports.
+const CYLINDER: usize = 0;
+const AUXILIARY: usize = 1;
+const EMERGENCY: usize = 2;
+const PIPE: usize = 3;
+const TBC: usize = 4;
+const OUT_CUTOUT: usize = 5;
+const OUT_VENT: usize = 6;
+const OUT_APPLICATION: usize = 7;
+const OUT_EMERGENCY: usize = 8;
+const OUT_CHARGE_AUX: usize = 9;
+const OUT_CHARGE_EM: usize = 10;
+// Discrete states.
+const D_MODE: usize = 0; // -1 release, 0 lap, 1 apply
+const D_EMERGENCY: usize = 1;
+const D_CHARGE_AUX: usize = 2;
+const D_CHARGE_EM: usize = 3;
+const N_ZC: usize = 9;
+
+pub const CAR_CONTROL_DEVICE: Kind = Kind {
+    name: "car_control_device",
+    doc: "ECP car control device: cylinder pressure control on the brake command, emergency, continuous recharge.",
+    params: &[
+        param("full_service", Dim::PRESSURE, "absolute cylinder pressure of a 100 % command (64 psig)"),
+        param("band", Dim::PRESSURE, "pressure error that starts an application or release"),
+        param("lead", Dim::PRESSURE, "stop short of the target by this much (valve closing lag)"),
+        param("recharge_threshold", Dim::PRESSURE, "reservoirs are charged up to this absolute pressure"),
+        param("recharge_hysteresis", Dim::PRESSURE, "charging starts this far below the threshold"),
+        param("pipe_emergency_threshold", Dim::PRESSURE, "brake-pipe pressure below which the car applies emergency"),
+        param_or("sampling_period", Dim::TIME, 0.0, "0: decide at threshold crossings; > 0: poll at this period"),
+        param_or("ecp_mode", Dim::NONE, 1.0, "1: ECP mode (cut-out valve energised); 0: cut out, conventional brake in control"),
+    ],
+    build: |p| {
+        let band = p.positive("band")?;
+        let lead = p.non_negative("lead")?;
+        if lead >= band {
+            return Err(format!("parameter `lead` ({:.2} psi) must be smaller than `band` ({:.2} psi)", lead / PSI_PA, band / PSI_PA));
+        }
+        let ports = vec![
+            PortSpec::new("cylinder", PortKind::Pneumatic, PortRole::Sense),
+            PortSpec::new("auxiliary", PortKind::Pneumatic, PortRole::Sense),
+            PortSpec::new("emergency", PortKind::Pneumatic, PortRole::Sense),
+            PortSpec::new("brake_pipe", PortKind::Pneumatic, PortRole::Sense),
+            PortSpec::new("tbc", PortKind::Signal, PortRole::Sense),
+            PortSpec::new("cutout_solenoid", PortKind::Signal, PortRole::Owner),
+            PortSpec::new("vent_solenoid", PortKind::Signal, PortRole::Owner),
+            PortSpec::new("application_solenoid", PortKind::Signal, PortRole::Owner),
+            PortSpec::new("emergency_solenoid", PortKind::Signal, PortRole::Owner),
+            PortSpec::new("charge_auxiliary", PortKind::Signal, PortRole::Owner),
+            PortSpec::new("charge_emergency", PortKind::Signal, PortRole::Owner),
+        ];
+        Ok(Box::new(CarControlDevice {
+            ports,
+            full_service: p.positive("full_service")?,
+            band,
+            lead,
+            recharge_threshold: p.positive("recharge_threshold")?,
+            recharge_hysteresis: p.non_negative("recharge_hysteresis")?,
+            pipe_emergency: p.positive("pipe_emergency_threshold")?,
+            sampling_period: p.non_negative("sampling_period")?,
+            ecp_mode: p.get("ecp_mode") > 0.5,
+        }))
+    },
+};
+
+impl CarControlDevice {
+    /// Absolute cylinder pressure the command asks for.
+    pub fn target(&self, tbc_percent: f64) -> f64 {
+        let atm = psig_to_pa(0.0);
+        atm + (self.full_service - atm) * tbc_percent / 100.0
+    }
+
+    fn emergency(&self, tbc: f64, p_pipe: f64) -> bool {
+        tbc >= 119.5 || p_pipe < self.pipe_emergency
+    }
+
+    /// Next controller mode from the present one and the measured pressures.
+    fn decide(&self, mode: f64, tbc: f64, emergency: bool, p_bc: f64) -> f64 {
+        let tbc = if emergency { 120.0 } else { tbc };
+        if tbc <= 0.0 {
+            return -1.0; // full release: vent stays energised
+        }
+        let target = self.target(tbc);
+        match mode as i32 {
+            1 if p_bc < target - self.lead => 1.0,
+            -1 if p_bc > target + self.lead => -1.0,
+            _ if p_bc < target - self.band => 1.0,
+            _ if p_bc > target + self.band => -1.0,
+            _ => 0.0,
+        }
+    }
+
+    fn charge(&self, on: f64, p: f64) -> f64 {
+        if p < self.recharge_threshold - self.recharge_hysteresis {
+            1.0
+        } else if p >= self.recharge_threshold {
+            0.0
+        } else {
+            on
+        }
+    }
+}
+
+impl Component for CarControlDevice {
+    /// Signals follow discrete states only: nothing continuous depends on a continuous input here.
+    fn sparsity(&self) -> Option<Vec<(Out, In)>> {
+        Some(Vec::new())
+    }
+    fn ports(&self) -> &[PortSpec] {
+        &self.ports
+    }
+    fn discrete_states(&self) -> Vec<DiscreteSpec> {
+        vec![
+            DiscreteSpec { name: "mode".into(), init: 0.0 },
+            DiscreteSpec { name: "emergency".into(), init: 0.0 },
+            DiscreteSpec { name: "charging_auxiliary".into(), init: 0.0 },
+            DiscreteSpec { name: "charging_emergency".into(), init: 0.0 },
+        ]
+    }
+    fn potentials(&self, io: &mut Io) {
+        let mode = io.discrete(D_MODE);
+        let emergency = io.discrete(D_EMERGENCY) > 0.5;
+        io.set_potential(OUT_CUTOUT, if self.ecp_mode { 1.0 } else { 0.0 });
+        let (vent, apply) = if self.ecp_mode { (mode < -0.5, mode > 0.5) } else { (false, false) };
+        io.set_potential(OUT_VENT, vent as u8 as f64);
+        io.set_potential(OUT_APPLICATION, apply as u8 as f64);
+        io.set_potential(OUT_EMERGENCY, (apply && emergency) as u8 as f64);
+        io.set_potential(OUT_CHARGE_AUX, io.discrete(D_CHARGE_AUX));
+        io.set_potential(OUT_CHARGE_EM, io.discrete(D_CHARGE_EM));
+    }
+    fn n_zero_crossings(&self) -> usize {
+        if self.sampling_period > 0.0 {
+            0
+        } else {
+            N_ZC
+        }
+    }
+    fn zero_crossings(&self, io: &mut Io, g: &mut [f64]) {
+        let emergency = io.discrete(D_EMERGENCY) > 0.5;
+        let tbc = if emergency { 120.0 } else { io.p(TBC) };
+        let target = self.target(tbc);
+        let p = io.p(CYLINDER);
+        g[0] = p - (target - self.band);
+        g[1] = p - (target + self.band);
+        g[2] = p - (target - self.lead);
+        g[3] = p - (target + self.lead);
+        let thr_low = self.recharge_threshold - self.recharge_hysteresis;
+        g[4] = io.p(AUXILIARY) - thr_low;
+        g[5] = io.p(AUXILIARY) - self.recharge_threshold;
+        g[6] = io.p(EMERGENCY) - thr_low;
+        g[7] = io.p(EMERGENCY) - self.recharge_threshold;
+        g[8] = io.p(PIPE) - self.pipe_emergency;
+    }
+    fn next_time_event(&self, t: f64, _d: &[f64]) -> Option<f64> {
+        if self.sampling_period > 0.0 {
+            Some(((t / self.sampling_period).floor() + 1.0) * self.sampling_period)
+        } else {
+            None
+        }
+    }
+    fn update_discrete(&self, io: &mut EventIo) {
+        if self.sampling_period > 0.0 {
+            let k = (io.t / self.sampling_period).round();
+            if (io.t - k * self.sampling_period).abs() > 1e-9 {
+                return; // not a sample instant: the controller only acts when it polls
+            }
+        }
+        let tbc = io.p(TBC);
+        // Emergency latches until the command returns to zero (release after emergency).
+        let mut emergency = io.discrete(D_EMERGENCY) > 0.5 || self.emergency(tbc, io.p(PIPE));
+        if tbc <= 0.0 && io.p(PIPE) >= self.pipe_emergency {
+            emergency = false;
+        }
+        io.set_discrete(D_EMERGENCY, emergency as u8 as f64);
+        let mode = self.decide(io.discrete(D_MODE), tbc, emergency, io.p(CYLINDER));
+        io.set_discrete(D_MODE, mode);
+        // Charging closes while the pipe is below the reservoir (emergency vent): the check valve
+        // would stop the flow anyway; closing keeps the logic explicit.
+        let pipe = io.p(PIPE);
+        let ca = if pipe < self.pipe_emergency { 0.0 } else { self.charge(io.discrete(D_CHARGE_AUX), io.p(AUXILIARY)) };
+        let ce = if pipe < self.pipe_emergency { 0.0 } else { self.charge(io.discrete(D_CHARGE_EM), io.p(EMERGENCY)) };
+        io.set_discrete(D_CHARGE_AUX, ca);
+        io.set_discrete(D_CHARGE_EM, ce);
+    }
+}
