@@ -22,6 +22,12 @@ enum Command {
     },
     /// Validate a model and print the flattened system without running it.
     Check { model: PathBuf },
+    /// Run the AAR S-4200 rack tests; writes s4200.json and one plot per test; exits 1 on a failure.
+    S4200 {
+        model: PathBuf,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
 }
 
 pub fn main() -> i32 {
@@ -29,6 +35,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Some(Command::Run { model, scenario, out }) => run(&model, scenario.as_deref(), &out),
         Some(Command::Check { model }) => check(&model),
+        Some(Command::S4200 { model, out }) => s4200(&model, &out),
         None => {
             let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_reservoirs.yaml");
             run(&default, None, Path::new("out"))
@@ -45,6 +52,19 @@ pub fn main() -> i32 {
 
 fn check(path: &Path) -> Result<(), Error> {
     let (flat, sys) = consist::load_system(path)?;
+    // Validate every scenario against the compiled system, as `run` would.
+    for sc in &flat.scenarios {
+        solver::resolve_commands(&sys, sc)?;
+        if let Some(u) = &sc.until {
+            if sys.output_index(&u.output).is_none() {
+                return Err(u.origin.error(format!(
+                    "`{}` is not an output of this model{}",
+                    u.output,
+                    consist::model::library::suggest(&u.output, sys.output_names.iter().map(String::as_str))
+                )));
+            }
+        }
+    }
     println!("model `{}`: {} components, {} nets, {} connected sub-systems", sys.name, flat.instances.len(), sys.nets.len(), sys.n_components_graph);
     println!("states: {}", sys.n_states());
     for (k, n) in sys.state_names.iter().enumerate() {
@@ -104,6 +124,32 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
         out.display()
     );
     Ok(())
+}
+
+fn s4200(path: &Path, out: &Path) -> Result<(), Error> {
+    let (flat, sys) = consist::load_system(path)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let total: f64 = consist::s4200::test_plans().iter().map(|p| p.1).sum();
+    let bar = progress_bar(total);
+    let mut done = 0.0;
+    let mut last = (String::new(), 0.0);
+    let results = consist::s4200::run_suite(&flat, &sys, &mut |name, t| {
+        if name != last.0 {
+            done += last.1;
+        }
+        last = (name.to_string(), t);
+        bar.set_message(name.to_string());
+        bar.set_position(((done + t) * 1000.0) as u64);
+    })?;
+    bar.finish_and_clear();
+    consist::s4200::write_report(out, &sys, &results)?;
+    print!("{}", consist::s4200::table(&results));
+    println!("wrote {}/s4200.json and s4200_*.svg", out.display());
+    if results.iter().all(|(r, _)| r.pass) {
+        Ok(())
+    } else {
+        Err(Error::Usage("an S-4200 test failed".into()))
+    }
 }
 
 fn progress_bar(duration_s: f64) -> indicatif::ProgressBar {

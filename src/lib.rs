@@ -11,6 +11,7 @@ pub mod error;
 pub mod model;
 pub mod output;
 pub mod physics;
+pub mod s4200;
 pub mod solver;
 pub mod system;
 pub mod units;

@@ -54,6 +54,9 @@ pub struct System {
     pub n_components_graph: usize,
     /// Components that own a net (phase 1), have residuals, flows, states.
     owners: Vec<usize>,
+    residual_comps: Vec<usize>,
+    flow_comps: Vec<usize>,
+    state_comps: Vec<usize>,
     discrete_comps: Vec<usize>,
 }
 
@@ -66,7 +69,9 @@ pub struct Workspace {
     dydt_scratch: Vec<f64>,
     /// Algebraic unknowns: the last converged values, the warm start of the next solve.
     pub z: Vec<f64>,
-    zjac: Vec<f64>,
+    /// Inverses of the algebraic blocks' Jacobians, reused (chord Newton) until convergence slows.
+    zjac_inv: Vec<DMatrix<f64>>,
+    zjac_valid: bool,
     pub residual_evaluations: u64,
 }
 
@@ -111,6 +116,9 @@ impl System {
             colours: Vec::new(),
             n_components_graph: 0,
             owners: Vec::new(),
+            residual_comps: Vec::new(),
+            flow_comps: Vec::new(),
+            state_comps: Vec::new(),
             discrete_comps: Vec::new(),
         }
     }
@@ -119,6 +127,11 @@ impl System {
         self.owners = (0..self.comps.len())
             .filter(|&c| self.comps[c].ports().iter().any(|p| p.role == crate::components::PortRole::Owner))
             .collect();
+        self.residual_comps = (0..self.comps.len()).filter(|&c| self.comps[c].n_residuals() > 0).collect();
+        self.flow_comps = (0..self.comps.len())
+            .filter(|&c| self.comps[c].ports().iter().any(|p| p.role == crate::components::PortRole::Flow))
+            .collect();
+        self.state_comps = (0..self.comps.len()).filter(|&c| !self.comps[c].states().is_empty()).collect();
         self.discrete_comps = (0..self.comps.len())
             .filter(|&c| !self.comps[c].discrete_states().is_empty() || self.comps[c].n_zero_crossings() > 0)
             .collect();
@@ -143,7 +156,8 @@ impl System {
             res_base: vec![0.0; n_rows],
             dydt_scratch: vec![0.0; self.n_states()],
             z: self.z0.clone(),
-            zjac: Vec::new(),
+            zjac_inv: Vec::new(),
+            zjac_valid: false,
             residual_evaluations: 0,
         }
     }
@@ -158,14 +172,18 @@ impl System {
         self.instance_names.iter().position(|n| n == name)
     }
 
-    /// Phases 1-3 (and 4 when `dydt` is given) at the unknowns `z`.
+    /// Phases 1-3 (and 4 when `dydt` is given) at the unknowns `z`. Without `dydt`, only what the
+    /// algebraic rows need: potentials, residuals, and flows when there are junctions.
     fn phases(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], z: &[f64], dydt: Option<&mut [f64]>) {
         for (k, &net) in self.z_net.iter().enumerate() {
             ws.pot[net] = z[k];
         }
-        ws.net_flow.iter_mut().for_each(|v| *v = 0.0);
-        let mut scratch = std::mem::take(&mut ws.dydt_scratch);
         let full = dydt.is_some();
+        let need_flows = full || !self.junctions.is_empty();
+        if need_flows {
+            ws.net_flow.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let mut scratch = std::mem::take(&mut ws.dydt_scratch);
         let dy: &mut [f64] = match dydt {
             Some(d) => d,
             None => &mut scratch,
@@ -175,17 +193,20 @@ impl System {
             for &c in &self.owners {
                 self.comps[c].potentials(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
             }
-            for (c, comp) in self.comps.iter().enumerate() {
-                let mut io = Io { ctx: &mut ctx, lay: &self.layouts[c] };
-                comp.residuals(&mut io);
-                comp.flows(&mut io);
+            for &c in &self.residual_comps {
+                self.comps[c].residuals(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
             }
-            for (j, &net) in self.junctions.iter().enumerate() {
-                ctx.res[self.n_comp_res + j] = ctx.net_flow[net];
+            if need_flows {
+                for &c in &self.flow_comps {
+                    self.comps[c].flows(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
+                }
+                for (j, &net) in self.junctions.iter().enumerate() {
+                    ctx.res[self.n_comp_res + j] = ctx.net_flow[net];
+                }
             }
             if full {
-                for (c, comp) in self.comps.iter().enumerate() {
-                    comp.derivatives(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
+                for &c in &self.state_comps {
+                    self.comps[c].derivatives(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
                 }
             }
         }
@@ -193,69 +214,84 @@ impl System {
         ws.residual_evaluations += 1;
     }
 
-    /// Residual row matched to unknown k, scaled so that 1 means one scale unit of that unknown.
+    /// Residual row matched to unknown k.
     fn row(&self, ws: &Workspace, k: usize) -> f64 {
         ws.res[self.row_of_z[k]]
     }
 
+    /// Coloured finite-difference Jacobian of the algebraic rows at z, inverted block by block.
+    fn algebraic_jacobian(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], z: &[f64], g: &[f64]) -> Result<(), EvalError> {
+        let n_z = z.len();
+        let mut zp = z.to_vec();
+        let mut jac: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n_z]; // per column: (row-unknown, value)
+        for group in &self.z_colours {
+            zp.copy_from_slice(z);
+            for &j in group {
+                zp[j] += self.z_scale[j] * 1e-7 + z[j].abs() * 1e-8;
+            }
+            self.phases(ws, t, y, d, &zp, None);
+            for &j in group {
+                let h = zp[j] - z[j];
+                for &k in &self.z_pattern[j] {
+                    jac[j].push((k, (self.row(ws, k) - g[k]) / h));
+                }
+            }
+        }
+        ws.zjac_inv.clear();
+        for block in &self.z_blocks {
+            let n = block.len();
+            let mut a = DMatrix::<f64>::zeros(n, n);
+            for (bi, &k) in block.iter().enumerate() {
+                for &(row, v) in &jac[k] {
+                    if let Some(ri) = block.iter().position(|&b| b == row) {
+                        a[(ri, bi)] = v;
+                    }
+                }
+            }
+            let inv = a.try_inverse().filter(|m| m.iter().all(|v| v.is_finite())).ok_or_else(|| {
+                EvalError::Algebraic(format!("singular Jacobian for the unknown at `{}`", self.nets[self.z_net[block[0]]].name))
+            })?;
+            ws.zjac_inv.push(inv);
+        }
+        ws.zjac_valid = true;
+        Ok(())
+    }
+
     /// Solve the algebraic unknowns for (t, y, d) by Newton-Raphson, warm-started from `ws.z`.
+    /// The block Jacobians are kept between calls (chord iteration) and refreshed when the
+    /// iteration stops contracting.
     pub fn solve_algebraic(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64]) -> Result<(), EvalError> {
         let n_z = self.z_net.len();
         if n_z == 0 {
             return Ok(());
         }
         let mut z = std::mem::take(&mut ws.z);
-        let mut zp = z.clone();
-        if ws.zjac.len() != n_z * 0 + self.z_pattern.iter().map(Vec::len).sum::<usize>() {
-            ws.zjac = vec![0.0; self.z_pattern.iter().map(Vec::len).sum()];
-        }
+        let mut g = vec![0.0; n_z];
+        let mut fresh = false;
+        let mut prev_step = f64::INFINITY;
         let mut result = Err(EvalError::Algebraic(String::new()));
         for _iter in 0..ALGEBRAIC_MAX_ITERATIONS {
             self.phases(ws, t, y, d, &z, None);
-            let g: Vec<f64> = (0..n_z).map(|k| self.row(ws, k)).collect();
-            ws.res_base.copy_from_slice(&ws.res);
-            // Coloured finite-difference Jacobian dg/dz.
-            let mut jac: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n_z]; // per column: (row-unknown, value)
-            for group in &self.z_colours {
-                zp.copy_from_slice(&z);
-                for &j in group {
-                    zp[j] += self.z_scale[j] * 1e-7 + z[j].abs() * 1e-8;
+            for (k, gk) in g.iter_mut().enumerate() {
+                *gk = self.row(ws, k);
+            }
+            if !ws.zjac_valid {
+                if let Err(e) = self.algebraic_jacobian(ws, t, y, d, &z, &g) {
+                    ws.z = z;
+                    return Err(e);
                 }
-                self.phases(ws, t, y, d, &zp, None);
-                for &j in group {
-                    let h = zp[j] - z[j];
-                    for &k in &self.z_pattern[j] {
-                        jac[j].push((k, (self.row(ws, k) - g[k]) / h));
-                    }
-                }
+                fresh = true;
             }
             let mut max_step: f64 = 0.0;
             let mut worst = 0;
-            for block in &self.z_blocks {
-                let n = block.len();
-                let pos = |k: usize| block.iter().position(|&b| b == k);
-                let mut a = DMatrix::<f64>::zeros(n, n);
-                let mut b = DVector::<f64>::zeros(n);
+            for (block, inv) in self.z_blocks.iter().zip(&ws.zjac_inv) {
                 for (bi, &k) in block.iter().enumerate() {
-                    b[bi] = -g[k];
-                    for &(row, v) in &jac[k] {
-                        if let Some(ri) = pos(row) {
-                            a[(ri, bi)] = v;
-                        }
+                    let mut step = 0.0;
+                    for (bj, &kj) in block.iter().enumerate() {
+                        step -= inv[(bi, bj)] * g[kj];
                     }
-                }
-                let step = if n == 1 {
-                    if a[(0, 0)] == 0.0 { None } else { Some(DVector::from_element(1, b[0] / a[(0, 0)])) }
-                } else {
-                    a.lu().solve(&b)
-                };
-                let Some(step) = step else {
-                    ws.z = z;
-                    return Err(EvalError::Algebraic(format!("singular Jacobian for unknown `{}`", self.nets[self.z_net[block[0]]].name)));
-                };
-                for (bi, &k) in block.iter().enumerate() {
-                    z[k] += step[bi];
-                    let s = (step[bi] / self.z_scale[k]).abs();
+                    z[k] += step;
+                    let s = (step / self.z_scale[k]).abs();
                     if !(s <= max_step) {
                         max_step = if s.is_nan() { f64::INFINITY } else { s };
                         worst = k;
@@ -267,12 +303,21 @@ impl System {
                 break;
             }
             if !max_step.is_finite() {
+                result = Err(EvalError::Algebraic(format!("Newton-Raphson on `{}` diverged", self.nets[self.z_net[worst]].name)));
                 break;
             }
+            // A stale Jacobian that no longer contracts well is refreshed.
+            if !fresh && max_step > 0.3 * prev_step {
+                ws.zjac_valid = false;
+            }
+            prev_step = max_step;
             result = Err(EvalError::Algebraic(format!(
                 "Newton-Raphson on `{}` did not converge (last step {:.3e} of its scale)",
                 self.nets[self.z_net[worst]].name, max_step
             )));
+        }
+        if result.is_err() {
+            ws.zjac_valid = false;
         }
         ws.z = z;
         result
@@ -300,7 +345,10 @@ impl System {
     /// Outputs of every component at (t, y, d).
     pub fn outputs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
         let mut dy = vec![0.0; self.n_states()];
-        self.rhs(ws, t, y, d, &mut dy)?;
+        self.solve_algebraic(ws, t, y, d)?;
+        let z = std::mem::take(&mut ws.z);
+        self.phases(ws, t, y, d, &z, None);
+        ws.z = z;
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for (c, comp) in self.comps.iter().enumerate() {
             let n = comp.outputs().len();
@@ -318,8 +366,11 @@ impl System {
         if self.n_zc == 0 {
             return Ok(());
         }
+        self.solve_algebraic(ws, t, y, d)?;
+        let z = std::mem::take(&mut ws.z);
+        self.phases(ws, t, y, d, &z, None);
+        ws.z = z;
         let mut dy = vec![0.0; self.n_states()];
-        self.rhs(ws, t, y, d, &mut dy)?;
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for &c in &self.discrete_comps {
             let n = self.comps[c].n_zero_crossings();

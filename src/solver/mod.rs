@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::model::scenario::{Compare, Scenario};
 use crate::system::{EvalError, System};
 pub use trbdf2::{Stats, Tolerances};
-use trbdf2::{StepFailure, Stepper};
+use trbdf2::{interpolate, StepFailure, Stepper};
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -121,6 +121,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
 
     let mut run = Run { times: Vec::new(), states: Vec::new(), outputs: Vec::new(), stats: Stats::default(), t_end: 0.0, stop_reason: "duration".into(), wall_time_s: 0.0 };
     let mut out = vec![0.0; sys.output_names.len()];
+    // Record a sample; true when the stop condition holds.
     let mut record = |st: &mut Stepper, t: f64, y: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
         sys.outputs(&mut st.ws, t, y, d, &mut out).map_err(|e| eval_error(t, e))?;
         run.times.push(t);
@@ -132,44 +133,47 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             None => false,
         })
     };
-    record(&mut st, t, &y, &d, &mut run)?;
+    let mut stopped = record(&mut st, t, &y, &d, &mut run)?;
     let mut n_sample = 1u64;
     let mut h = opts.h_initial.min(sc.sample_s);
-    let mut g0 = vec![0.0; sys.n_zc];
-    let mut g1 = vec![0.0; sys.n_zc];
+    let n_zc = sys.n_zc;
+    let mut g0 = vec![0.0; n_zc];
+    let mut g1 = vec![0.0; n_zc];
+    let mut g = vec![0.0; n_zc];
     sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
+    let crossed = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (*x > 0.0 && *y <= 0.0) || (*x < 0.0 && *y >= 0.0));
     let h_min = 1e-12;
+    let mut yi = vec![0.0; y.len()];
 
-    while t < t_end - eps_t(t_end) {
-        let t_sample = (n_sample as f64 * sc.sample_s).min(t_end);
-        let mut t_stop = t_sample;
+    while !stopped && t < t_end - eps_t(t_end) {
+        let mut t_stop = t_end;
         if next_cmd < commands.len() {
             t_stop = t_stop.min(commands[next_cmd].at);
         }
         if let Some(te) = sys.next_time_event(t, &d) {
             t_stop = t_stop.min(te);
         }
-        // One accepted step, h clipped to land on t_stop.
-        let (t1, y1, f1, h_used) = loop {
+        // One accepted step, clipped to land on t_stop.
+        let (t1, step, h_used) = loop {
             let mut hh = h.min(opts.h_max);
-            let clipped = t + hh >= t_stop - eps_t(t_stop) || t + 1.05 * hh > t_stop;
+            let clipped = t + 1.05 * hh >= t_stop;
             if clipped {
                 hh = t_stop - t;
             }
             match st.attempt(t, &y, &d, hh).map_err(|f| step_error(t, f))? {
-                Some((y1, f1, err)) if err <= 1.0 => {
-                    let factor = if err == 0.0 { 4.0 } else { (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
+                Some(step) if step.err <= 1.0 => {
+                    let factor = if step.err == 0.0 { 4.0 } else { (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
                     // Keep h when the change is small, so the LU can be reused.
                     let newh = if (1.0..1.2).contains(&factor) { hh } else { hh * factor };
                     if !clipped || newh < h {
                         h = newh;
                     }
                     let t1 = if clipped { t_stop } else { t + hh };
-                    break (t1, y1, f1, hh);
+                    break (t1, step, hh);
                 }
-                Some((_, _, err)) => {
+                Some(step) => {
                     st.stats.rejected_error += 1;
-                    h = hh * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
+                    h = hh * (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
                 }
                 None => h = hh * 0.25,
             }
@@ -180,52 +184,69 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                 return Err(Error::Solver { t, msg: format!("step size collapsed below {h_min:e} s; states that misbehaved: {}", names.join(", ")) });
             }
         };
-        // Zero crossings: locate the earliest one by re-stepping from t.
-        let (t1, y1, f1) = if sys.n_zc > 0 {
-            let y1c = y1.clone();
-            sys.zero_crossings(&mut st.ws, t1, &y1c, &d, &mut g1).map_err(|e| eval_error(t1, e))?;
-            let crossed = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (*x > 0.0 && *y <= 0.0) || (*x < 0.0 && *y >= 0.0));
+        // Zero crossings: locate the earliest on the dense output (Illinois on θ), and take the
+        // event at the interpolated state on the crossed side.
+        let mut theta_end = 1.0;
+        let mut event = false;
+        if n_zc > 0 {
+            sys.zero_crossings(&mut st.ws, t1, &step.y1, &d, &mut g1).map_err(|e| eval_error(t1, e))?;
             if crossed(&g0, &g1) {
-                let (mut lo, mut hi) = (0.0, h_used);
-                let (mut y_hi, mut f_hi) = (y1, f1);
-                let mut g = vec![0.0; sys.n_zc];
-                for _ in 0..40 {
-                    if hi - lo < 1e-7 * hi.max(1e-3) {
+                let (mut lo, mut hi) = (0.0, 1.0);
+                let k = (0..n_zc).find(|&k| (g0[k] > 0.0 && g1[k] <= 0.0) || (g0[k] < 0.0 && g1[k] >= 0.0)).unwrap();
+                let (mut glo, mut ghi) = (g0[k], g1[k]);
+                for _ in 0..50 {
+                    if (hi - lo) * h_used < 1e-9 * t1.abs().max(1.0) {
                         break;
                     }
-                    // Linear interpolation of the first-crossing function, safeguarded by bisection.
-                    let k = (0..sys.n_zc).find(|&k| (g0[k] > 0.0 && g1[k] <= 0.0) || (g0[k] < 0.0 && g1[k] >= 0.0)).unwrap();
-                    let frac = (g0[k] / (g0[k] - g1[k])).clamp(0.05, 0.95);
-                    let mut trial = lo + (hi - lo) * if hi - lo < 0.5 * h_used { 0.5 } else { frac };
-                    if !(trial > lo && trial < hi) {
-                        trial = 0.5 * (lo + hi);
+                    let mut th = lo + (hi - lo) * (glo / (glo - ghi));
+                    if !(th > lo && th < hi) {
+                        th = 0.5 * (lo + hi);
                     }
-                    let Some((yt, ft, _)) = st.attempt(t, &y, &d, trial).map_err(|f| step_error(t, f))? else { break };
-                    sys.zero_crossings(&mut st.ws, t + trial, &yt, &d, &mut g).map_err(|e| eval_error(t, e))?;
+                    interpolate(&y, &step.yg, &step.y1, th, &mut yi);
+                    sys.zero_crossings(&mut st.ws, t + th * h_used, &yi, &d, &mut g).map_err(|e| eval_error(t, e))?;
                     if crossed(&g0, &g) {
-                        hi = trial;
-                        y_hi = yt;
-                        f_hi = ft;
-                        g1.copy_from_slice(&g);
+                        hi = th;
+                        ghi = g[k];
+                        glo *= 0.5; // Illinois
                     } else {
-                        lo = trial;
+                        lo = th;
+                        glo = g[k];
+                        ghi *= 0.5;
                     }
                 }
-                (t + hi, y_hi, f_hi)
-            } else {
-                (t1, y1, f1)
+                theta_end = hi;
+                event = true;
             }
+        }
+        let t_new = if theta_end < 1.0 { t + theta_end * h_used } else { t1 };
+        // Samples inside the step, from the dense output.
+        loop {
+            let ts = n_sample as f64 * sc.sample_s;
+            if ts > t_new + eps_t(t_new) || ts > t_end + eps_t(t_end) {
+                break;
+            }
+            interpolate(&y, &step.yg, &step.y1, ((ts - t) / h_used).clamp(0.0, 1.0), &mut yi);
+            n_sample += 1;
+            progress(ts);
+            if record(&mut st, ts, &yi, &d, &mut run)? {
+                stopped = true;
+                run.stop_reason = format!("until: {}", sc.until.as_ref().map(|u| u.output.clone()).unwrap_or_default());
+                t = ts;
+                break;
+            }
+        }
+        if stopped {
+            break;
+        }
+        if theta_end < 1.0 {
+            interpolate(&y, &step.yg, &step.y1, theta_end, &mut yi);
+            y.copy_from_slice(&yi);
+            st.f_n_valid = false;
         } else {
-            (t1, y1, f1)
-        };
-        let event_by_crossing = sys.n_zc > 0 && t1 < t_stop - eps_t(t_stop) && {
-            sys.zero_crossings(&mut st.ws, t1, &y1, &d, &mut g1).map_err(|e| eval_error(t1, e))?;
-            true
-        };
-        t = t1;
-        y = y1;
-        st.accepted(f1);
-        let mut event = event_by_crossing;
+            y = step.y1;
+            st.accepted(step.f1);
+        }
+        t = t_new;
         let d_before_event = d.clone();
         if next_cmd < commands.len() && commands[next_cmd].at <= t + eps_t(t) {
             apply_commands(t, &mut next_cmd, &mut d);
@@ -236,30 +257,17 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                 event = true;
             }
         }
-        if sys.n_zc > 0 && !event {
-            sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g1).map_err(|e| eval_error(t, e))?;
-            if g0.iter().zip(&g1).any(|(a, b)| (*a > 0.0 && *b <= 0.0) || (*a < 0.0 && *b >= 0.0)) {
-                event = true;
-            }
-        }
         if event {
             sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
             st.stats.events += 1;
             if d != d_before_event {
-                // f, the Jacobian and the LU all belong to the old discrete state.
                 st.restart();
             }
-        }
-        if sys.n_zc > 0 {
-            sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
-        }
-        if t >= t_sample - eps_t(t_sample) {
-            n_sample += 1;
-            progress(t);
-            if record(&mut st, t, &y, &d, &mut run)? {
-                run.stop_reason = format!("until: {}", sc.until.as_ref().map(|u| u.output.clone()).unwrap_or_default());
-                break;
+            if n_zc > 0 {
+                sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
             }
+        } else {
+            std::mem::swap(&mut g0, &mut g1);
         }
     }
     if run.times.last() != Some(&t) {

@@ -30,6 +30,27 @@ pub struct Stats {
     pub events: u64,
 }
 
+/// An attempted step.
+pub struct Step {
+    pub y1: Vec<f64>,
+    /// The trapezoidal stage at t + γh.
+    pub yg: Vec<f64>,
+    pub f1: Vec<f64>,
+    pub err: f64,
+}
+
+/// Dense output: the quadratic through y0 (θ = 0), yg (θ = γ) and y1 (θ = 1), second order like
+/// the method itself.
+pub fn interpolate(y0: &[f64], yg: &[f64], y1: &[f64], theta: f64, out: &mut [f64]) {
+    let g = GAMMA;
+    let l0 = (theta - g) * (theta - 1.0) / g;
+    let lg = theta * (theta - 1.0) / (g * (g - 1.0));
+    let l1 = theta * (theta - g) / (1.0 - g);
+    for i in 0..out.len() {
+        out[i] = l0 * y0[i] + lg * yg[i] + l1 * y1[i];
+    }
+}
+
 pub enum StepFailure {
     Newton,
     Eval(EvalError),
@@ -72,11 +93,11 @@ impl<'a> Stepper<'a> {
         })
     }
 
-    /// Forget everything about the past (after a discrete event).
+    /// After a discrete event: the derivative belongs to the old discrete state. The Jacobian is
+    /// kept (a switch changes a few entries; Newton refreshes it if it stops converging).
     pub fn restart(&mut self) {
         self.f_n_valid = false;
-        self.jac_valid = false;
-        self.factored_h = f64::NAN;
+        self.jac_fresh = false;
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
@@ -157,9 +178,10 @@ impl<'a> Stepper<'a> {
         Ok(false)
     }
 
-    /// One attempt of a step of size h from (t, y). Returns the new state, the derivative there
-    /// and the weighted error norm, or `None` when Newton failed.
-    pub fn attempt(&mut self, t: f64, y: &[f64], d: &[f64], h: f64) -> Result<Option<(Vec<f64>, Vec<f64>, f64)>, StepFailure> {
+    /// One attempt of a step of size h from (t, y). Returns the step (new state, the stage state
+    /// for dense output, the derivative at the new state, the weighted error norm), or `None`
+    /// when Newton failed. On return the workspace holds the evaluation at the new state.
+    pub fn attempt(&mut self, t: f64, y: &[f64], d: &[f64], h: f64) -> Result<Option<Step>, StepFailure> {
         let n = y.len();
         self.ensure_f_n(t, y, d)?;
         if !self.jac_valid {
@@ -198,7 +220,7 @@ impl<'a> Stepper<'a> {
                 self.w.solve(&mut est);
                 let err = self.norm(&est);
                 self.last_error = est;
-                return Ok(Some((y1, f1, err)));
+                return Ok(Some(Step { y1, yg, f1, err }));
             }
             self.stats.rejected_newton += 1;
             if !self.jac_fresh {

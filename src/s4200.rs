@@ -1,0 +1,318 @@
+//! The AAR S-4200 rack tests of SPEC section 4, run on an ECP model: full service, minimum
+//! service, emergency after a full-service release, graduated application and release, repeated
+//! full service. Each test is a scenario of brake commands on the model's head-end unit; the
+//! figures are measured on every car's cylinder and the worst car is reported.
+
+use crate::error::{Error, Result};
+use crate::model::library::Origin;
+use crate::model::{Command, FlatModel, Scenario};
+use crate::solver::{self, Run};
+use crate::system::System;
+use crate::units::pa_to_psig;
+use serde_json::json;
+use std::path::Path;
+
+pub const FULL_SERVICE_PSIG: f64 = 64.0;
+pub const EMERGENCY_PSIG: f64 = 76.8;
+pub const TOLERANCE_PSI: f64 = 2.0;
+const SAMPLE_S: f64 = 0.02;
+
+/// Output indices of one car.
+#[derive(Clone, Debug)]
+pub struct CarOutputs {
+    pub name: String,
+    pub cylinder: usize,
+    pub auxiliary: usize,
+    pub emergency: Option<usize>,
+}
+
+/// The cars of a model: every instance with a `brake_cylinder.p` output, in model order.
+pub fn find_cars(sys: &System) -> Vec<CarOutputs> {
+    sys.output_names
+        .iter()
+        .enumerate()
+        .filter_map(|(k, n)| {
+            let prefix = n.strip_suffix(".brake_cylinder.p")?;
+            Some(CarOutputs {
+                name: prefix.to_string(),
+                cylinder: k,
+                auxiliary: sys.output_index(&format!("{prefix}.auxiliary_reservoir.p"))?,
+                emergency: sys.output_index(&format!("{prefix}.emergency_reservoir.p")),
+            })
+        })
+        .collect()
+}
+
+/// One test's outcome.
+#[derive(Debug, Clone)]
+pub struct TestResult {
+    pub name: &'static str,
+    pub pass: bool,
+    pub figures: serde_json::Map<String, serde_json::Value>,
+    /// (requirement, measured, pass) rows for the table.
+    pub rows: Vec<(String, String, bool)>,
+    pub wall_time_s: f64,
+    pub steps: u64,
+    pub simulated_s: f64,
+}
+
+struct Series<'a> {
+    run: &'a Run,
+}
+
+impl Series<'_> {
+    fn psig(&self, k: usize, i: usize) -> f64 {
+        pa_to_psig(self.run.outputs[i][k])
+    }
+    /// First time >= t0 after which `pred` holds at every sample up to t1 (None if never).
+    fn holds_from(&self, k: usize, t0: f64, t1: f64, pred: impl Fn(f64) -> bool) -> Option<f64> {
+        let mut start = None;
+        for (i, &t) in self.run.times.iter().enumerate() {
+            if t < t0 - 1e-9 || t > t1 + 1e-9 {
+                continue;
+            }
+            if pred(self.psig(k, i)) {
+                start.get_or_insert(t);
+            } else {
+                start = None;
+            }
+        }
+        start
+    }
+    fn extremes(&self, k: usize, t0: f64, t1: f64) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for (i, &t) in self.run.times.iter().enumerate() {
+            if t >= t0 - 1e-9 && t <= t1 + 1e-9 {
+                lo = lo.min(self.psig(k, i));
+                hi = hi.max(self.psig(k, i));
+            }
+        }
+        (lo, hi)
+    }
+}
+
+fn worst_holds(s: &Series, cars: &[CarOutputs], t0: f64, t1: f64, pred: impl Fn(f64) -> bool + Copy) -> f64 {
+    cars.iter().map(|c| s.holds_from(c.cylinder, t0, t1, pred).map(|t| t - t0).unwrap_or(f64::INFINITY)).fold(0.0, f64::max)
+}
+
+/// The five test scenarios: (name, duration, commands (t, TBC %)).
+pub fn test_plans() -> Vec<(&'static str, f64, Vec<(f64, f64)>)> {
+    let mut graduated = vec![(1.0, 15.0), (6.0, 10.0)];
+    let mut t = 6.0;
+    for k in 2..=10 {
+        t += 5.0;
+        graduated.push((t, 10.0 * k as f64));
+    }
+    for k in (0..=9).rev() {
+        t += 5.0;
+        graduated.push((t, 10.0 * k as f64));
+    }
+    vec![
+        ("full_service", 51.0, vec![(1.0, 100.0), (31.0, 0.0)]),
+        ("minimum_service", 41.0, vec![(1.0, 15.0), (31.0, 0.0)]),
+        ("emergency", 56.0, vec![(1.0, 100.0), (21.0, 0.0), (36.0, 120.0)]),
+        ("graduated", t + 10.0, graduated),
+        ("repeated_full_service", 46.0, vec![(1.0, 100.0), (11.0, 0.0), (26.0, 100.0)]),
+    ]
+}
+
+fn target_psig(tbc: f64) -> f64 {
+    FULL_SERVICE_PSIG * tbc / 100.0
+}
+
+fn f(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        json!((v * 1000.0).round() / 1000.0)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f64)]) -> TestResult {
+    let s = Series { run };
+    let end = run.t_end;
+    let mut figures = serde_json::Map::new();
+    let mut rows = Vec::new();
+    let mut check = |req: String, measured: String, ok: bool| {
+        rows.push((req, measured, ok));
+        ok
+    };
+    let pass = match name {
+        "full_service" => {
+            let (ta, tr) = (plan[0].0, plan[1].0);
+            let buildup = worst_holds(&s, cars, ta, tr, |p| p >= FULL_SERVICE_PSIG - TOLERANCE_PSI);
+            // Held: from the end of the 10 s build-up allowance to the release command.
+            let hold_err = cars
+                .iter()
+                .map(|c| {
+                    let (lo, hi) = s.extremes(c.cylinder, ta + 10.0, tr);
+                    (FULL_SERVICE_PSIG - lo).max(hi - FULL_SERVICE_PSIG)
+                })
+                .fold(0.0, f64::max);
+            let release = worst_holds(&s, cars, tr, end, |p| p < 5.0);
+            figures.insert("buildup_s".into(), f(buildup));
+            figures.insert("hold_error_psi".into(), f(hold_err));
+            figures.insert("held_s".into(), f(tr - ta - 10.0));
+            figures.insert("release_s".into(), f(release));
+            let a = check("every cylinder 64 +- 2 psig within 10 s".into(), format!("{buildup:.2} s"), buildup <= 10.0);
+            let b = check("held within +- 2 psig for 20 s".into(), format!("{hold_err:.2} psi over {:.1} s", tr - ta - 10.0), hold_err <= TOLERANCE_PSI && tr - ta - 10.0 >= 20.0);
+            let c = check("released below 5 psig within 15 s".into(), format!("{release:.2} s"), release <= 15.0);
+            a && b && c
+        }
+        "minimum_service" => {
+            let (ta, tr) = (plan[0].0, plan[1].0);
+            let target = target_psig(plan[0].1);
+            let buildup = worst_holds(&s, cars, ta, tr, |p| (p - target).abs() <= TOLERANCE_PSI);
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for c in cars {
+                let (l, h) = s.extremes(c.cylinder, ta + 10.0, tr);
+                lo = lo.min(l);
+                hi = hi.max(h);
+            }
+            figures.insert("buildup_s".into(), f(buildup));
+            figures.insert("held_psig_min".into(), f(lo));
+            figures.insert("held_psig_max".into(), f(hi));
+            let held = tr - ta - 10.0;
+            figures.insert("held_s".into(), f(held));
+            check(format!("{target:.1} +- 2 psig held 20 s"), format!("{lo:.2} .. {hi:.2} psig for {held:.1} s"), lo >= target - TOLERANCE_PSI && hi <= target + TOLERANCE_PSI && held >= 20.0)
+        }
+        "emergency" => {
+            let te = plan[2].0;
+            let buildup = worst_holds(&s, cars, te, end, |p| p >= EMERGENCY_PSIG - TOLERANCE_PSI);
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for c in cars {
+                let (l, h) = s.extremes(c.cylinder, te + 10.0, end);
+                lo = lo.min(l);
+                hi = hi.max(h);
+            }
+            figures.insert("buildup_s".into(), f(buildup));
+            figures.insert("held_psig_min".into(), f(lo));
+            figures.insert("held_psig_max".into(), f(hi));
+            let a = check("76.8 psig within 10 s after a full-service release".into(), format!("{buildup:.2} s"), buildup <= 10.0);
+            let b = check("held at 76.8 +- 2 psig".into(), format!("{lo:.2} .. {hi:.2} psig"), lo >= EMERGENCY_PSIG - TOLERANCE_PSI && hi <= EMERGENCY_PSIG + TOLERANCE_PSI);
+            a && b
+        }
+        "graduated" => {
+            // Settled error: the last second of each command step.
+            let mut worst: f64 = 0.0;
+            for w in plan.windows(2) {
+                let target = target_psig(w[0].1);
+                for c in cars {
+                    let (lo, hi) = s.extremes(c.cylinder, w[1].0 - 1.0, w[1].0 - SAMPLE_S);
+                    worst = worst.max((target - lo).max(hi - target));
+                }
+            }
+            let last = plan.last().unwrap();
+            for c in cars {
+                let (_, hi) = s.extremes(c.cylinder, end - 1.0, end);
+                worst = worst.max(hi - target_psig(last.1).max(0.0) - 0.0);
+            }
+            figures.insert("max_tracking_error_psi".into(), f(worst));
+            figures.insert("steps".into(), json!(plan.len()));
+            check("every step followed within +- 2 psig".into(), format!("{worst:.2} psi"), worst <= TOLERANCE_PSI)
+        }
+        "repeated_full_service" => {
+            let (t1, tr, t2) = (plan[0].0, plan[1].0, plan[2].0);
+            let first = cars.iter().map(|c| s.extremes(c.cylinder, t1, tr).1).fold(f64::INFINITY, f64::min);
+            let second = cars.iter().map(|c| s.extremes(c.cylinder, t2, end).1).fold(f64::INFINITY, f64::min);
+            figures.insert("first_peak_psig".into(), f(first));
+            figures.insert("second_peak_psig".into(), f(second));
+            let a = check("first application reaches 64 psig (-2)".into(), format!("{first:.2} psig"), first >= FULL_SERVICE_PSIG - TOLERANCE_PSI);
+            let b = check("second application, 15 s after release, reaches 64 psig (-2)".into(), format!("{second:.2} psig"), second >= FULL_SERVICE_PSIG - TOLERANCE_PSI);
+            a && b
+        }
+        _ => unreachable!(),
+    };
+    TestResult { name, pass, figures, rows, wall_time_s: run.wall_time_s, steps: run.stats.steps, simulated_s: run.t_end }
+}
+
+/// The head-end unit's command state.
+fn heu_command(sys: &System) -> Result<String> {
+    let v: Vec<&String> = sys.discrete_names.iter().filter(|n| n.ends_with(".tbc_percent")).collect();
+    match v.as_slice() {
+        [one] => Ok((*one).clone()),
+        [] => Err(Error::Usage(format!("model `{}` has no head-end unit (kind `head_end_unit`): S-4200 tests need one", sys.name))),
+        _ => Err(Error::Usage(format!("model `{}` has {} head-end units; S-4200 tests need exactly one", sys.name, v.len()))),
+    }
+}
+
+/// Run all five tests. Returns the results and the runs (for plots).
+pub fn run_suite(flat: &FlatModel, sys: &System, progress: &mut dyn FnMut(&str, f64)) -> Result<Vec<(TestResult, Run)>> {
+    let cars = find_cars(sys);
+    if cars.is_empty() {
+        return Err(Error::Usage(format!("model `{}` has no car with a `brake_cylinder` and an `auxiliary_reservoir`", sys.name)));
+    }
+    let target = heu_command(sys)?;
+    let src = flat.source.clone().ok_or_else(|| Error::Usage("model has no source".into()))?;
+    let origin = Origin { src, path: Default::default() };
+    let mut out = Vec::new();
+    for (name, duration, plan) in test_plans() {
+        let sc = Scenario {
+            name: name.to_string(),
+            duration_s: duration,
+            sample_s: SAMPLE_S,
+            until: None,
+            commands: plan.iter().map(|&(t, v)| Command { at_s: t, target: target.clone(), value: v, origin: origin.clone() }).collect(),
+            origin: None,
+        };
+        let run = solver::simulate(sys, &sc, &solver::Options::default(), &mut |t| progress(name, t))?;
+        out.push((evaluate(name, &run, &cars, &plan), run));
+    }
+    Ok(out)
+}
+
+pub fn write_report(dir: &Path, sys: &System, results: &[(TestResult, Run)]) -> Result<()> {
+    let tests: Vec<serde_json::Value> = results
+        .iter()
+        .map(|(r, _)| {
+            json!({
+                "name": r.name,
+                "pass": r.pass,
+                "figures": r.figures,
+                "requirements": r.rows.iter().map(|(q, m, ok)| json!({"requirement": q, "measured": m, "pass": ok})).collect::<Vec<_>>(),
+                "wall_time_s": r.wall_time_s,
+                "simulated_s": r.simulated_s,
+                "steps": r.steps,
+            })
+        })
+        .collect();
+    let doc = json!({"model": sys.name, "tests": tests});
+    let path = dir.join("s4200.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).map_err(|e| Error::io(&path, e))?;
+    let cars = find_cars(sys);
+    let (first, last) = (&cars[0], &cars[cars.len() - 1]);
+    for (r, run) in results {
+        let psig = |k: usize| run.outputs.iter().map(|o| pa_to_psig(o[k])).collect::<Vec<_>>();
+        let mut series = vec![
+            (format!("{} brake cylinder", first.name), psig(first.cylinder)),
+            (format!("{} brake cylinder", last.name), psig(last.cylinder)),
+            (format!("{} auxiliary reservoir", first.name), psig(first.auxiliary)),
+            (format!("{} auxiliary reservoir", last.name), psig(last.auxiliary)),
+        ];
+        if r.name == "emergency" {
+            for c in [first, last] {
+                if let Some(e) = c.emergency {
+                    series.push((format!("{} emergency reservoir", c.name), psig(e)));
+                }
+            }
+        }
+        crate::output::plot(&dir.join(format!("s4200_{}.svg", r.name)), &format!("S-4200 {}: {}", r.name, sys.name), "pressure [psig]", &run.times, &series)?;
+    }
+    Ok(())
+}
+
+/// The pass/fail table as text.
+pub fn table(results: &[(TestResult, Run)]) -> String {
+    let mut s = format!("{:<24} {:<58} {:<28} {}\n", "test", "requirement", "measured (worst car)", "result");
+    for (r, _) in results {
+        for (k, (req, measured, ok)) in r.rows.iter().enumerate() {
+            let name = if k == 0 { r.name } else { "" };
+            s.push_str(&format!("{:<24} {:<58} {:<28} {}\n", name, req, measured, if *ok { "pass" } else { "FAIL" }));
+        }
+    }
+    let wall: f64 = results.iter().map(|(r, _)| r.wall_time_s).sum();
+    let sim: f64 = results.iter().map(|(r, _)| r.simulated_s).sum();
+    s.push_str(&format!("{} of {} tests pass; {:.1} s simulated in {:.2} s wall ({:.0}x real time)\n", results.iter().filter(|(r, _)| r.pass).count(), results.len(), sim, wall, sim / wall.max(1e-9)));
+    s
+}
