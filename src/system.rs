@@ -58,6 +58,9 @@ pub struct System {
     flow_comps: Vec<usize>,
     state_comps: Vec<usize>,
     discrete_comps: Vec<usize>,
+    /// Per component: number of outputs and of discrete states (the specs allocate names).
+    n_outputs: Vec<usize>,
+    n_discrete: Vec<usize>,
 }
 
 /// Scratch memory for evaluations.
@@ -120,6 +123,8 @@ impl System {
             flow_comps: Vec::new(),
             state_comps: Vec::new(),
             discrete_comps: Vec::new(),
+            n_outputs: Vec::new(),
+            n_discrete: Vec::new(),
         }
     }
 
@@ -131,6 +136,8 @@ impl System {
         self.flow_comps = (0..self.comps.len())
             .filter(|&c| self.comps[c].ports().iter().any(|p| p.role == crate::components::PortRole::Flow))
             .collect();
+        self.n_outputs = self.comps.iter().map(|c| c.outputs().len()).collect();
+        self.n_discrete = self.comps.iter().map(|c| c.discrete_states().len()).collect();
         self.state_comps = (0..self.comps.len()).filter(|&c| !self.comps[c].states().is_empty()).collect();
         self.discrete_comps = (0..self.comps.len())
             .filter(|&c| !self.comps[c].discrete_states().is_empty() || self.comps[c].n_zero_crossings() > 0)
@@ -351,7 +358,7 @@ impl System {
         ws.z = z;
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for (c, comp) in self.comps.iter().enumerate() {
-            let n = comp.outputs().len();
+            let n = self.n_outputs[c];
             if n == 0 {
                 continue;
             }
@@ -389,7 +396,7 @@ impl System {
             .iter()
             .filter_map(|&c| {
                 let lay = &self.layouts[c];
-                let n = self.comps[c].discrete_states().len();
+                let n = self.n_discrete[c];
                 self.comps[c].next_time_event(t, &d[lay.discrete_offset..lay.discrete_offset + n])
             })
             .filter(|&te| te > t)
