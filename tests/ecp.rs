@@ -1,0 +1,108 @@
+//! ECP car: the cylinder follows the train brake command within the S-4200 tolerance, emergency
+//! gives 120 % of full service, and de-energised solenoids leak no air.
+
+use consist::model::Scenario;
+use consist::solver::{simulate, Options};
+use consist::units::{pa_to_psig, psig_to_pa};
+use std::path::Path;
+
+fn model(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name)
+}
+
+#[test]
+fn single_car_follows_a_command_staircase() {
+    let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
+    let sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
+    // (command time, TBC %) from the scenario; the target is TBC % of 64 psig.
+    let steps: Vec<(f64, f64)> = sc.commands.iter().map(|c| (c.at_s, c.value)).collect();
+    let mut checked = 0;
+    for (k, &(t0, tbc)) in steps.iter().enumerate() {
+        let t1 = steps.get(k + 1).map(|s| s.0).unwrap_or(sc.duration_s);
+        let target = 64.0 * tbc / 100.0;
+        // Settled: the last 3 s of each step.
+        for (i, &t) in run.times.iter().enumerate() {
+            if t >= t1 - 3.0 && t < t1 - 1e-9 {
+                let err = pa_to_psig(p[i]) - if tbc >= 120.0 { 76.8 } else { target };
+                // A zero command is a full release: below 5 psig, as S-4200's release criterion.
+                if tbc == 0.0 {
+                    assert!(pa_to_psig(p[i]) < 5.0, "t = {t}: released cylinder at {} psig", pa_to_psig(p[i]));
+                } else {
+                    assert!(err.abs() <= 2.0, "t = {t}: TBC {tbc} %, cylinder {:.2} psig, error {err:.2} psi (step from {t0} s)", pa_to_psig(p[i]));
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 100, "too few settled samples checked: {checked}");
+}
+
+#[test]
+fn emergency_gives_120_percent_of_full_service() {
+    let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
+    let mut sc = flat.scenarios[0].clone();
+    sc.commands.retain(|c| c.value >= 120.0);
+    sc.commands[0].at_s = 1.0;
+    sc.duration_s = 20.0;
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
+    let final_psig = pa_to_psig(*p.last().unwrap());
+    assert!((final_psig - 76.8).abs() <= 2.0, "emergency cylinder pressure {final_psig:.2} psig, expected 76.8 +- 2");
+    // Both reservoirs fed the cylinder: the emergency reservoir fell from 90 psig.
+    let em = run.output(&sys, "car.emergency_reservoir.p").unwrap();
+    let em_min = em.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(pa_to_psig(em_min) < 89.0, "emergency reservoir never supplied the cylinder (min {:.2} psig)", pa_to_psig(em_min));
+}
+
+/// A manifold with all four solenoids de-energised: the pilots vent, the pistons sit on their
+/// seats, and no air moves between the reservoirs, the cylinder and the atmosphere.
+#[test]
+fn de_energised_manifold_leaks_no_air() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("manifold.yaml");
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    std::fs::write(
+        &path,
+        format!(
+            r#"
+library: ["{lib}/pneumatic.yaml", "{lib}/ecp.yaml"]
+components:
+  aux: {{kind: auxiliary_reservoir}}
+  em: {{kind: emergency_reservoir}}
+  cylinder: {{kind: freight_brake_cylinder, p0: "30 psig"}}
+  control_port: {{kind: reservoir, volume: "0.1 L", p0: "30 psig"}}
+  atmosphere: {{kind: atmosphere}}
+  off: {{kind: signal_source, value: 0}}
+  vent: {{kind: ecp_manifold_valve}}
+  application: {{kind: ecp_manifold_valve}}
+  emergency: {{kind: ecp_manifold_valve}}
+  cutout: {{kind: ecp_cutout_valve}}
+connections:
+  - [aux.port, application.inlet, vent.supply, vent.lower, application.supply, application.lower, emergency.supply, emergency.lower, cutout.supply, cutout.lower]
+  - [em.port, emergency.inlet]
+  - [cylinder.port, application.outlet, emergency.outlet, vent.inlet, cutout.outlet]
+  - [control_port.port, cutout.inlet]
+  - [atmosphere.port, vent.outlet, vent.atmosphere, vent.middle, application.atmosphere, application.middle, emergency.atmosphere, emergency.middle, cutout.atmosphere, cutout.middle]
+  - [off.out, vent.command, application.command, emergency.command, cutout.command]
+"#,
+            lib = lib.display()
+        ),
+    )
+    .unwrap();
+    let (_flat, sys) = consist::load_system(&path).unwrap();
+    let sc = Scenario::plain("hold", 60.0, 0.5);
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    for (name, p_expected) in [("aux.p", psig_to_pa(90.0)), ("em.p", psig_to_pa(90.0)), ("cylinder.p", psig_to_pa(30.0))] {
+        let p = run.output(&sys, name).unwrap();
+        for v in &p {
+            assert!((v - p_expected).abs() < 1e-6 * p_expected, "{name} moved to {v} Pa from {p_expected} Pa");
+        }
+    }
+    // The pistons rest on their seats.
+    for valve in ["vent.piston.x", "application.piston.x", "emergency.piston.x"] {
+        let x = run.output(&sys, valve).unwrap();
+        assert!(x.iter().all(|v| *v == 0.0), "{valve} lifted: {:?}", x.iter().copied().fold(0.0, f64::max));
+    }
+}
