@@ -1,0 +1,36 @@
+name: s4200_rack_50
+doc: >
+  The AAR S-4200 test rack of the thesis section 6.1: fifty ECP cars on 7500 ft of brake pipe,
+  one car every 150 ft, the head end feeding the pipe at 90 psig and the brake command broadcast
+  on the trainline. Run `consist s4200 models/s4200_rack_50.yaml`.
+library: [pneumatic.yaml, ecp.yaml, brake_pipe.yaml, head_end.yaml]
+components:
+  heu: {kind: head_end_unit}
+  trainline: {kind: trainline, latency: "0 s"}
+  main_reservoir: {kind: main_reservoir}
+  feed_valve: {kind: head_end_feed_valve}
+  pipe:
+    kind: freight_brake_pipe
+    length: "7500 ft"
+    elements: 100
+    taps: 50
+    first_tap: "75 ft"
+    tap_spacing: "150 ft"
+  end_cap: {kind: plug}
+  car: {kind: ecp_car, count: 50}
+connections:
+  - [heu.tbc, trainline.input]
+  - [main_reservoir.port, feed_valve.supply]
+  - [feed_valve.pipe, pipe.end_a]
+  - [pipe.end_b, end_cap.port]
+  - for: i in 0..50
+    connect: ["pipe.tap[{i}]", "car[{i}].brake_pipe"]
+  - for: i in 0..50
+    connect: ["trainline.output", "car[{i}].tbc"]
+scenarios:
+  full_service:
+    duration: "51 s"
+    sample: "0.05 s"
+    events:
+      - {at: "1 s", set: {heu.tbc_percent: 100}}
+      - {at: "31 s", set: {heu.tbc_percent: 0}}
