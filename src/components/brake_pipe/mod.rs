@@ -1,3 +1,451 @@
-//! The brake pipe by finite elements (thesis eq. 1-11).
-use super::Kind;
-pub static KINDS: &[Kind] = &[];
+//! The brake pipe by finite elements (thesis section 1.1, eq. 1-11).
+//!
+//! The brake pipe is the train-long air line that both feeds the cars' reservoirs and carries
+//! the brake signal as a pressure wave. It is one primitive kind, `brake_pipe`, with its own
+//! spatial discretisation; the rest of the graph sees it only through its ports:
+//! `end_a` (x = 0), `end_b` (x = L) and `tap[0]` ... `tap[n-1]` where the cars' valves branch off.
+//!
+//! # Equations
+//!
+//! Isothermal one-dimensional flow (eq. 5-7) in the pressure p (Pa absolute) and q = p u
+//! (Pa m/s), with γ = Rg Θ = [`RT`]:
+//!
+//! ```text
+//!   ∂p/∂t + ∂q/∂x          = RT/A · Σ ṁ_k δ(x - x_k)      (continuity, eq. 7a; the right side is
+//!                                                          the thesis's -γ L: branch flows, leaks)
+//!   ∂q/∂t + ∂(q²/p)/∂x + γ ∂p/∂x = γ f_b = -f_D q|q| / (2 D p)   (momentum, eq. 7b)
+//! ```
+//!
+//! The body force is Darcy wall friction, γ f_b = -RT f_D ρ u|u| / (2D), written in p and q.
+//! f_D(Re), Re = ρ|u|D/μ = |q| D / (RT μ), is the piecewise correlation of the open TPS code
+//! (REFERENCES.md, "Air flow in the brake pipe"): 64/Re up to 2000, 0.000137 Re^0.717 to 4000,
+//! 0.13977 Re^-0.11781 beyond, floored at 0.04 (the floor replaces the printed switch at
+//! Re = 40 000 so that f_D is continuous: the two meet at Re ≈ 41 000, 0.3 % apart at 40 000).
+//! The laminar branch is evaluated as 64 RT μ q / D, linear in q, so the friction term is smooth
+//! at q = 0 without any regularisation; the printed branches meet within 0.4 % at Re = 2000 and 4000 (left as printed).
+//!
+//! # Finite elements (eq. 8-11)
+//!
+//! `elements` equal linear elements, linear shape functions for both p and q (eq. 8). Galerkin
+//! weighting gives, per element, M^e ė^e = Q^e (eq. 9-10), assembled into M ė = Q (eq. 11) with
+//! the *consistent* mass matrix h/6 [[2, 1], [1, 2]] for p and q alike (no p-q coupling, so
+//! M_pq = M_qp = 0). `mass_matrix()` returns it; the integrator solves M ė = Q directly.
+//!
+//! *Boundary terms.* The flux term of the continuity equation is integrated by parts,
+//! ∫ w ∂q/∂x dx = [w q]₀ᴸ - ∫ w' q dx, and the boundary values are replaced by the natural
+//! condition that the mass flux through an end is what the components on that port put in:
+//! q(0) A/RT = ṁ_a and -q(L) A/RT = ṁ_b (`io.inflow`). Consequences, all wanted:
+//! - mass is conserved exactly by the semi-discrete equations: the shape functions sum to one,
+//!   so d/dt ∫ p_h dx = RT/A · (sum of all port inflows and leaks), and ∫ p_h dx is exactly the
+//!   trapezoid rule on the nodal pressures;
+//! - a plugged end (zero inflow) is a closed end, a feed valve or an orifice to atmosphere feeds
+//!   or vents it, with no special casing;
+//! - for the linearised (acoustic) system the discrete energy ½∫(γ p² + q²) changes only by the
+//!   work of the end flows (the momentum and continuity coupling matrices are transposes of each
+//!   other), so the central Galerkin scheme is stable without artificial damping.
+//!
+//! The momentum equation is *not* integrated by parts: it holds at every node including the
+//! ends, where it decides q_0 and q_N from the one-sided pressure gradient. q at an end is thus
+//! not forced to equal the port flow; the port flow enters only where mass is counted. The
+//! convective flux q²/p is interpolated linearly between its nodal values (group
+//! formulation, which keeps the term conservative); friction is integrated with two-point Gauss
+//! quadrature of the interpolated p and q.
+//!
+//! *Branches and leaks.* A tap at x_k inside element e is a point source shared by the element's
+//! two nodes through the linear shape functions (thesis: "each car's branch flow is a leakage
+//! shared between the two nodes of the element"). `leak_area` puts an orifice (eq. A3) to the
+//! atmosphere at every node.
+//!
+//! # Numerical diffusion
+//!
+//! Central Galerkin with a consistent mass matrix is non-dissipative, and its two-node
+//! (checkerboard) modes travel at up to 3 sqrt(Rg Θ) (group velocity of the semi-discrete
+//! system at kh = π). A sudden vent excites them: with no damping, ±2-3 kPa wiggles at about
+//! c/(2h) run ahead of the front (measured: 300 m, 60 elements, t = 0.6 s), rates of tens of psi/s
+//! that would trip rate-sensing car valves spuriously. `smoothing` adds ν ∂²e/∂x² to both
+//! equations, ν = smoothing · sqrt(Rg Θ) · h, in weak form -∫ w' ν ∂e/∂x dx (natural, zero
+//! diffusive flux at the ends). It conserves mass exactly, vanishes for uniform states, and
+//! converges away as h → 0. The default 0.05 removes the wiggles (to about 0.1 kPa) and moves
+//! the 1 % arrival of a vent wave 5 % earlier on 5 m elements; `smoothing: 0` is the thesis's
+//! plain scheme.
+//!
+//! # States
+//!
+//! Interleaved by node, which keeps the Newton matrix banded: state 2i is `p[i]` (Pa, scale
+//! 1e5), state 2i+1 is `q[i]` (Pa m/s, scale sqrt(RT) · 1e5 ≈ 2.9e7: in an acoustic wave
+//! δq = c δp, so this weighs pressure and flux errors alike).
+
+use crate::components::*;
+use crate::physics::{orifice_flow, ATMOSPHERE_PA, PRESSURE_FLOOR_PA, RT};
+use crate::units::{Dim, PSI_PA};
+
+pub static KINDS: &[Kind] = &[BRAKE_PIPE];
+
+/// 90 psig, the operating pressure (thesis Table 1), absolute.
+const OPERATING_PRESSURE_PA: f64 = 90.0 * PSI_PA + ATMOSPHERE_PA;
+/// Default of the `smoothing` parameter (see the module docs, "Numerical diffusion").
+const DEFAULT_SMOOTHING: f64 = 0.05;
+/// Two-point Gauss abscissae on [0, 1].
+const GAUSS: [f64; 2] = [0.5 - 0.288_675_134_594_812_9, 0.5 + 0.288_675_134_594_812_9];
+
+/// Darcy friction factor of the brake-pipe model (see the module docs), Re >= 0.
+pub fn darcy_friction_factor(re: f64) -> f64 {
+    if re <= 2000.0 {
+        64.0 / re
+    } else if re <= 4000.0 {
+        0.000137 * re.powf(0.717)
+    } else {
+        (0.13977 * re.powf(-0.11781)).max(0.04)
+    }
+}
+
+pub const BRAKE_PIPE: Kind = Kind {
+    name: "brake_pipe",
+    doc: "Brake pipe: 1D isothermal gas dynamics in p and q = p u by linear finite elements (thesis eq. 7-11), \
+          Darcy wall friction, branch flows at taps, optional nodal leakage. States p[i], q[i].",
+    params: &[
+        param("length", Dim::LENGTH, "pipe length L from `end_a` (x = 0) to `end_b` (x = L)"),
+        param(
+            "elements",
+            Dim::NONE,
+            "number of equal linear finite elements (thesis Table 3: 150 for 1059.5 m)",
+        ),
+        param_or(
+            "diameter",
+            Dim::LENGTH,
+            0.03246,
+            "inner diameter (thesis Table 1: 3.246 cm, 1-1/4 in schedule 80)",
+        ),
+        param_or(
+            "viscosity",
+            Dim::VISCOSITY,
+            1.95e-5,
+            "dynamic viscosity of air (thesis Table 1: 1.95e-5 Pa s)",
+        ),
+        param_or(
+            "friction",
+            Dim::NONE,
+            1.0,
+            "multiplier on the wall friction factor: 1 is the model, 0 the frictionless limit (verification)",
+        ),
+        param_or(
+            "smoothing",
+            Dim::NONE,
+            DEFAULT_SMOOTHING,
+            "numerical diffusion ν = smoothing · sqrt(Rg Θ) · element length on p and q, damping the central \
+             scheme's two-node wiggles (0: the plain Galerkin scheme of the thesis)",
+        ),
+        param_or(
+            "p0",
+            Dim::PRESSURE,
+            OPERATING_PRESSURE_PA,
+            "initial absolute pressure, uniform; the air starts at rest",
+        ),
+        param_or("taps", Dim::NONE, 0.0, "number of branch ports `tap[0]` ... `tap[n-1]`"),
+        param_or("first_tap", Dim::LENGTH, 0.0, "position of `tap[0]`, measured from `end_a`"),
+        param_or(
+            "tap_spacing",
+            Dim::LENGTH,
+            0.0,
+            "distance between consecutive taps (one car length)",
+        ),
+        param_or(
+            "leak_area",
+            Dim::AREA,
+            0.0,
+            "orifice area to the atmosphere at every node (eq. A3); 0: tight pipe",
+        ),
+    ],
+    build: build_pipe,
+};
+
+fn build_pipe(p: &Params) -> Result<Box<dyn Component>, String> {
+    let length = p.positive("length")?;
+    let n_el = p.count("elements")?;
+    if n_el == 0 {
+        return Err("parameter `elements` must be at least 1".into());
+    }
+    let diameter = p.positive("diameter")?;
+    let viscosity = p.positive("viscosity")?;
+    let friction = p.non_negative("friction")?;
+    let p0 = p.positive("p0")?;
+    let n_taps = p.count("taps")?;
+    let first = p.non_negative("first_tap")?;
+    let spacing = p.non_negative("tap_spacing")?;
+    let leak_area = p.non_negative("leak_area")?;
+    let smoothing = p.non_negative("smoothing")?;
+    if n_taps > 1 && spacing == 0.0 {
+        return Err(format!("parameter `tap_spacing` must be positive when there are {n_taps} `taps`"));
+    }
+    let h = length / n_el as f64;
+    let mut taps = Vec::with_capacity(n_taps);
+    for k in 0..n_taps {
+        let x = first + k as f64 * spacing;
+        // A relative slack lets a tap computed by repeated addition land on x = L.
+        if x > length * (1.0 + 1e-9) {
+            return Err(format!(
+                "tap {k} is at {x} m, beyond the pipe `length` {length} m (check `taps`, `first_tap`, `tap_spacing`)"
+            ));
+        }
+        let s = (x / h).min(n_el as f64);
+        let e = (s.floor() as usize).min(n_el - 1);
+        taps.push((e, (s - e as f64).clamp(0.0, 1.0)));
+    }
+    let mut ports = vec![
+        PortSpec::new("end_a", PortKind::Pneumatic, PortRole::Owner),
+        PortSpec::new("end_b", PortKind::Pneumatic, PortRole::Owner),
+    ];
+    for k in 0..n_taps {
+        ports.push(PortSpec::new(format!("tap[{k}]"), PortKind::Pneumatic, PortRole::Owner));
+    }
+    Ok(Box::new(BrakePipe {
+        ports,
+        n_el,
+        h,
+        area: std::f64::consts::PI * 0.25 * diameter * diameter,
+        diameter,
+        viscosity,
+        friction,
+        p0,
+        leak_area,
+        taps,
+        nu: smoothing * RT.sqrt() * h,
+    }))
+}
+
+/// The brake pipe component; see the module documentation.
+pub struct BrakePipe {
+    ports: Vec<PortSpec>,
+    n_el: usize,
+    /// Element length, m.
+    h: f64,
+    /// Bore cross-section, m².
+    area: f64,
+    diameter: f64,
+    viscosity: f64,
+    friction: f64,
+    p0: f64,
+    leak_area: f64,
+    /// Per tap: element index and local coordinate ξ in [0, 1].
+    taps: Vec<(usize, f64)>,
+    /// Numerical diffusivity, m²/s.
+    nu: f64,
+}
+
+#[inline]
+fn ip(i: usize) -> usize {
+    2 * i
+}
+#[inline]
+fn iq(i: usize) -> usize {
+    2 * i + 1
+}
+
+impl BrakePipe {
+    pub fn nodes(&self) -> usize {
+        self.n_el + 1
+    }
+    pub fn element_length(&self) -> f64 {
+        self.h
+    }
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// γ f_b = -f_D q|q| / (2 D p) at one point.
+    fn wall_friction(&self, p: f64, q: f64) -> f64 {
+        if self.friction == 0.0 {
+            return 0.0;
+        }
+        let p = p.max(PRESSURE_FLOOR_PA);
+        let re = q.abs() * self.diameter / (RT * self.viscosity);
+        // f_D q|q|; the laminar branch (64/Re) q|q| = 64 RT μ q / D is written without dividing
+        // by Re, so it is exact and smooth through q = 0.
+        let fqq = if re <= 2000.0 {
+            64.0 * RT * self.viscosity / self.diameter * q
+        } else {
+            darcy_friction_factor(re) * q * q.abs()
+        };
+        -self.friction * fqq / (2.0 * self.diameter * p)
+    }
+
+    /// The right side Q of M ė = Q, from the states and the port inflows.
+    fn rhs(&self, y: &[f64], inflow: &[f64], f: &mut [f64]) {
+        f.iter_mut().for_each(|v| *v = 0.0);
+        let h = self.h;
+        for e in 0..self.n_el {
+            let (a, b) = (e, e + 1);
+            let (pa, qa) = (y[ip(a)], y[iq(a)]);
+            let (pb, qb) = (y[ip(b)], y[iq(b)]);
+            // Continuity, integrated by parts: +∫ w' q dx; positive q carries air from a to b.
+            let qm = 0.5 * (qa + qb);
+            f[ip(a)] -= qm;
+            f[ip(b)] += qm;
+            // Momentum: -∫ w ∂(q²/p + γ p)/∂x dx, the flux linear over the element.
+            let flux_a = qa * qa / pa.max(PRESSURE_FLOOR_PA) + RT * pa;
+            let flux_b = qb * qb / pb.max(PRESSURE_FLOOR_PA) + RT * pb;
+            let half_jump = 0.5 * (flux_b - flux_a);
+            f[iq(a)] -= half_jump;
+            f[iq(b)] -= half_jump;
+            // Numerical diffusion -∫ w' ν ∂e/∂x dx on p and q (see `smoothing`): conservative,
+            // zero for uniform p and q, it damps the two-node (checkerboard) modes.
+            if self.nu > 0.0 {
+                let (dp, dq) = (self.nu / h * (pb - pa), self.nu / h * (qb - qa));
+                f[ip(a)] += dp;
+                f[ip(b)] -= dp;
+                f[iq(a)] += dq;
+                f[iq(b)] -= dq;
+            }
+            // Friction: ∫ w γ f_b dx by two-point Gauss.
+            for xi in GAUSS {
+                let s = 0.5 * h * self.wall_friction(pa + xi * (pb - pa), qa + xi * (qb - qa));
+                f[iq(a)] += (1.0 - xi) * s;
+                f[iq(b)] += xi * s;
+            }
+        }
+        // Natural boundary conditions and point sources: RT/A per kg/s.
+        let k = RT / self.area;
+        let last = self.n_el;
+        f[ip(0)] += k * inflow[0];
+        f[ip(last)] += k * inflow[1];
+        for (t, &(e, xi)) in self.taps.iter().enumerate() {
+            let m = k * inflow[2 + t];
+            f[ip(e)] += (1.0 - xi) * m;
+            f[ip(e + 1)] += xi * m;
+        }
+        if self.leak_area > 0.0 {
+            for i in 0..=last {
+                f[ip(i)] += k * orifice_flow(self.leak_area, ATMOSPHERE_PA, y[ip(i)]);
+            }
+        }
+    }
+
+    /// Air mass in the pipe, kg: A/RT ∫ p_h dx, exact for the linear interpolation.
+    fn mass(&self, y: &[f64]) -> f64 {
+        let n = self.nodes();
+        let inner: f64 = (1..n - 1).map(|i| y[ip(i)]).sum();
+        self.area / RT * self.h * (inner + 0.5 * (y[ip(0)] + y[ip(n - 1)]))
+    }
+}
+
+impl Component for BrakePipe {
+    fn ports(&self) -> &[PortSpec] {
+        &self.ports
+    }
+    fn states(&self) -> Vec<StateSpec> {
+        let q_scale = RT.sqrt() * 1e5;
+        (0..self.nodes())
+            .flat_map(|i| {
+                [
+                    StateSpec {
+                        name: format!("p[{i}]"),
+                        init: self.p0,
+                        scale: 1e5,
+                    },
+                    StateSpec {
+                        name: format!("q[{i}]"),
+                        init: 0.0,
+                        scale: q_scale,
+                    },
+                ]
+            })
+            .collect()
+    }
+    fn outputs(&self) -> Vec<OutputSpec> {
+        vec![
+            OutputSpec {
+                name: "p_end_a".into(),
+                unit: "Pa",
+            },
+            OutputSpec {
+                name: "p_end_b".into(),
+                unit: "Pa",
+            },
+            OutputSpec {
+                name: "mass".into(),
+                unit: "kg",
+            },
+        ]
+    }
+    fn mass_matrix(&self) -> Option<Vec<(usize, usize, f64)>> {
+        // Consistent mass, assembled; duplicates at shared nodes merged.
+        let mut m = std::collections::BTreeMap::new();
+        let (diag, off) = (self.h / 3.0, self.h / 6.0);
+        for e in 0..self.n_el {
+            for idx in [ip, iq] {
+                let (a, b) = (idx(e), idx(e + 1));
+                *m.entry((a, a)).or_insert(0.0) += diag;
+                *m.entry((b, b)).or_insert(0.0) += diag;
+                *m.entry((a, b)).or_insert(0.0) += off;
+                *m.entry((b, a)).or_insert(0.0) += off;
+            }
+        }
+        Some(m.into_iter().map(|((r, c), v)| (r, c, v)).collect())
+    }
+    fn sparsity(&self) -> Option<Vec<(Out, In)>> {
+        let last = self.n_el;
+        let mut s = vec![(Out::Potential(0), In::State(ip(0))), (Out::Potential(1), In::State(ip(last)))];
+        for (t, &(e, _)) in self.taps.iter().enumerate() {
+            s.push((Out::Potential(2 + t), In::State(ip(e))));
+            s.push((Out::Potential(2 + t), In::State(ip(e + 1))));
+        }
+        for i in 0..=last {
+            for j in i.saturating_sub(1)..=(i + 1).min(last) {
+                s.push((Out::Deriv(ip(i)), In::State(iq(j))));
+                s.push((Out::Deriv(iq(i)), In::State(ip(j))));
+                s.push((Out::Deriv(iq(i)), In::State(iq(j))));
+            }
+            if self.leak_area > 0.0 {
+                s.push((Out::Deriv(ip(i)), In::State(ip(i))));
+            }
+        }
+        s.push((Out::Deriv(ip(0)), In::Inflow(0)));
+        s.push((Out::Deriv(ip(last)), In::Inflow(1)));
+        for (t, &(e, _)) in self.taps.iter().enumerate() {
+            s.push((Out::Deriv(ip(e)), In::Inflow(2 + t)));
+            s.push((Out::Deriv(ip(e + 1)), In::Inflow(2 + t)));
+        }
+        Some(s)
+    }
+    fn potentials(&self, io: &mut Io) {
+        let last = self.n_el;
+        let (pa, pb) = (io.state(ip(0)), io.state(ip(last)));
+        io.set_potential(0, pa);
+        io.set_potential(1, pb);
+        for (t, &(e, xi)) in self.taps.iter().enumerate() {
+            let p = (1.0 - xi) * io.state(ip(e)) + xi * io.state(ip(e + 1));
+            io.set_potential(2 + t, p);
+        }
+    }
+    fn derivatives(&self, io: &mut Io) {
+        let n = 2 * self.nodes();
+        let inflow: Vec<f64> = (0..self.ports.len()).map(|k| io.inflow(k)).collect();
+        let mut f = vec![0.0; n];
+        self.rhs(io.states(n), &inflow, &mut f);
+        for (k, v) in f.into_iter().enumerate() {
+            io.set_deriv(k, v);
+        }
+    }
+    fn eval_outputs(&self, io: &mut Io, out: &mut [f64]) {
+        let n = 2 * self.nodes();
+        out[0] = io.p(0);
+        out[1] = io.p(1);
+        out[2] = self.mass(io.states(n));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn friction_factor_is_continuous_at_the_breakpoints() {
+        for re in [2000.0, 4000.0] {
+            let (lo, hi) = (darcy_friction_factor(re * (1.0 - 1e-9)), darcy_friction_factor(re * (1.0 + 1e-9)));
+            // The printed correlation jumps by 0.37 % at Re = 2000 and 0.03 % at 4000.
+            assert!((lo - hi).abs() / lo < 5e-3, "Re {re}: {lo} vs {hi}");
+        }
+        let a = darcy_friction_factor(41_500.0);
+        assert!((a - 0.04).abs() < 1e-12);
+    }
+}

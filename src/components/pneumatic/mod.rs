@@ -2,12 +2,16 @@
 //! the three-way solenoid pilot, the quasi-static valve piston and its passage, the brake cylinder.
 
 mod brake_cylinder;
+mod feed_valve;
+mod plug;
 mod restrictions;
 mod sources;
 mod valve;
 mod volumes;
 
 pub use brake_cylinder::BrakeCylinder;
+pub use feed_valve::FeedValve;
+pub use plug::Plug;
 pub use restrictions::{Orifice, SolenoidPilot};
 pub use sources::{Atmosphere, SignalSource, Supply};
 pub use valve::{ValvePassage, ValvePiston};
@@ -26,4 +30,6 @@ pub static KINDS: &[Kind] = &[
     valve::VALVE_PISTON,
     valve::VALVE_PASSAGE,
     brake_cylinder::BRAKE_CYLINDER,
+    plug::PLUG,
+    feed_valve::FEED_VALVE,
 ];
