@@ -83,18 +83,20 @@ impl Source {
         Ok((Rc::new(Source { path: path.to_path_buf(), text }), value))
     }
 
-    /// Line and column (1-based) where the value at `path` starts, if the path exists.
+    /// Line and column (1-based) where the field at `path` is written (the key of a mapping
+    /// entry, the start of a list element), if the path exists.
     pub fn locate(&self, path: &FieldPath) -> Option<(usize, usize)> {
+        if path.0.is_empty() {
+            return Some((1, 1));
+        }
         let de = serde_yaml::Deserializer::from_str(&self.text);
         match (Locate { path: &path.0 }).deserialize(de) {
-            Err(e) if e.to_string().starts_with(FOUND) => e.location().map(|l| (l.line(), l.column())),
+            // serde_yaml prefixes the message with its own path once it attaches a mark, so the
+            // marker is searched for, not expected at the start.
+            Err(e) if e.to_string().contains(FOUND) => e.location().map(|l| (l.line(), l.column())),
             _ => {
                 // The exact path is absent (a missing field): point at its parent instead.
-                if path.0.is_empty() {
-                    None
-                } else {
-                    self.locate(&FieldPath(path.0[..path.0.len() - 1].to_vec()))
-                }
+                self.locate(&FieldPath(path.0[..path.0.len() - 1].to_vec()))
             }
         }
     }
@@ -112,6 +114,9 @@ impl Source {
     }
 }
 
+/// Walks the document along `path` (never empty). The marker error is raised *while* a node
+/// of the path is being deserialised (the key of the last mapping segment, or the element of the
+/// last index segment), so that serde_yaml attaches that node's own line and column to it.
 struct Locate<'a> {
     path: &'a [Seg],
 }
@@ -119,11 +124,109 @@ struct Locate<'a> {
 impl<'de> DeserializeSeed<'de> for Locate<'_> {
     type Value = ();
     fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
-        if self.path.is_empty() {
-            // Raised before consuming the value: serde_yaml marks it with the value's position.
-            return Err(de::Error::custom(FOUND));
-        }
         d.deserialize_any(LocateVisitor { path: self.path })
+    }
+}
+
+/// Deserialises any node and fails with the marker from inside the node's own visit.
+struct Found;
+
+impl<'de> DeserializeSeed<'de> for Found {
+    type Value = ();
+    fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_any(FoundVisitor)
+    }
+}
+
+struct FoundVisitor;
+
+impl<'de> Visitor<'de> for FoundVisitor {
+    type Value = ();
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("any")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<(), A::Error> {
+        Err(de::Error::custom(FOUND))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<(), A::Error> {
+        Err(de::Error::custom(FOUND))
+    }
+    fn visit_bool<E: de::Error>(self, _: bool) -> Result<(), E> {
+        Err(E::custom(FOUND))
+    }
+    fn visit_i64<E: de::Error>(self, _: i64) -> Result<(), E> {
+        Err(E::custom(FOUND))
+    }
+    fn visit_u64<E: de::Error>(self, _: u64) -> Result<(), E> {
+        Err(E::custom(FOUND))
+    }
+    fn visit_f64<E: de::Error>(self, _: f64) -> Result<(), E> {
+        Err(E::custom(FOUND))
+    }
+    fn visit_str<E: de::Error>(self, _: &str) -> Result<(), E> {
+        Err(E::custom(FOUND))
+    }
+    fn visit_unit<E: de::Error>(self) -> Result<(), E> {
+        Err(E::custom(FOUND))
+    }
+}
+
+/// Reads a mapping key and tells whether it is `want`; when it is and `last` is set, fails with
+/// the marker from inside the key's visit (so the location is the key's).
+struct KeySeed<'a> {
+    want: &'a str,
+    last: bool,
+}
+
+impl<'de> DeserializeSeed<'de> for KeySeed<'_> {
+    type Value = bool;
+    fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<bool, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl KeySeed<'_> {
+    fn check<E: de::Error>(&self, key: &str) -> Result<bool, E> {
+        if key == self.want {
+            if self.last {
+                return Err(E::custom(FOUND));
+            }
+            return Ok(true);
+        }
+        Ok(false)
+    }
+}
+
+impl<'de> Visitor<'de> for KeySeed<'_> {
+    type Value = bool;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a mapping key")
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<bool, E> {
+        self.check(v)
+    }
+    fn visit_bool<E: de::Error>(self, v: bool) -> Result<bool, E> {
+        self.check(&v.to_string())
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<bool, E> {
+        self.check(&v.to_string())
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<bool, E> {
+        self.check(&v.to_string())
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<bool, E> {
+        self.check(&v.to_string())
+    }
+    fn visit_unit<E: de::Error>(self) -> Result<bool, E> {
+        self.check("~")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<bool, A::Error> {
+        while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
+        Ok(false)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<bool, A::Error> {
+        while seq.next_element::<IgnoredAny>()?.is_some() {}
+        Ok(false)
     }
 }
 
@@ -137,25 +240,27 @@ impl<'de> Visitor<'de> for LocateVisitor<'_> {
         f.write_str("any")
     }
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        while let Some(key) = map.next_key::<Value>()? {
-            let matches = match (&self.path[0], &key) {
-                (Seg::Key(k), Value::String(s)) => k == s,
-                (Seg::Key(k), other) => serde_yaml::to_string(other).map(|s| s.trim() == k).unwrap_or(false),
-                _ => false,
-            };
+        let Seg::Key(want) = &self.path[0] else { return Err(de::Error::custom("not found")) };
+        let last = self.path.len() == 1;
+        while let Some(matches) = map.next_key_seed(KeySeed { want, last })? {
             if matches {
                 map.next_value_seed(Locate { path: &self.path[1..] })?;
-            } else {
-                map.next_value::<IgnoredAny>()?;
+                return Err(de::Error::custom("not found"));
             }
+            map.next_value::<IgnoredAny>()?;
         }
         Err(de::Error::custom("not found"))
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+        let Seg::Index(want) = self.path[0] else { return Err(de::Error::custom("not found")) };
         let mut i = 0;
         loop {
-            if self.path[0] == Seg::Index(i) {
-                seq.next_element_seed(Locate { path: &self.path[1..] })?;
+            if i == want {
+                if self.path.len() == 1 {
+                    seq.next_element_seed(Found)?;
+                } else {
+                    seq.next_element_seed(Locate { path: &self.path[1..] })?;
+                }
                 return Err(de::Error::custom("not found"));
             }
             if seq.next_element::<IgnoredAny>()?.is_none() {

@@ -21,7 +21,10 @@ use std::path::{Path, PathBuf};
 /// Where library files are looked for, in order: next to the model, `<model dir>/../library`,
 /// `$CONSIST_LIBRARY`, and the crate's own `library/`.
 pub fn library_search_path(model_path: &Path) -> Vec<PathBuf> {
-    let dir = model_path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let dir = match model_path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
     let mut v = vec![dir.clone(), dir.join("../library")];
     if let Ok(p) = std::env::var("CONSIST_LIBRARY") {
         v.push(PathBuf::from(p));

@@ -1,0 +1,78 @@
+//! The command-line interface kept stable by SPEC section 5: `consist check` and `consist run`.
+
+mod common;
+use common::*;
+use std::process::Command;
+
+fn consist(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_consist")).args(args).output().expect("run consist")
+}
+
+#[test]
+fn check_lists_the_flattened_system() {
+    let model = repo("models/two_reservoirs.yaml");
+    let out = consist(&["check", model.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("states: 2"), "{stdout}");
+    assert!(stdout.contains("tank_a.m") && stdout.contains("tank_b.m"), "{stdout}");
+    assert!(stdout.contains("algebraic unknowns: 0"), "{stdout}");
+    // two reservoirs coupled by one orifice: a full 2 x 2 pattern
+    assert!(stdout.contains("jacobian: 2 x 2, 4 non-zeros"), "{stdout}");
+    assert!(stdout.contains("restriction.open"), "{stdout}");
+}
+
+#[test]
+fn check_every_repository_model() {
+    for e in std::fs::read_dir(repo("models")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "yaml") {
+            let out = consist(&["check", p.to_str().unwrap()]);
+            assert_eq!(out.status.code(), Some(0), "{}: {}", p.display(), String::from_utf8_lossy(&out.stderr));
+        }
+    }
+}
+
+#[test]
+fn run_writes_timeseries_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("result");
+    let model = repo("models/two_reservoirs.yaml");
+    let out = consist(&["run", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+
+    // timeseries.csv: header `t,...`, a row per 0.1 s sample over 60 s
+    let csv = std::fs::read_to_string(out_dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "t");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert_eq!(rows.len(), 601, "samples at 0, 0.1, ..., 60 s");
+    assert_eq!(rows[0][0], 0.0);
+    assert!((rows.last().unwrap()[0] - 60.0).abs() < 1e-9);
+    assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "time increases");
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    let (ia, ib) = (col("tank_a.p"), col("tank_b.p"));
+    assert!((rows[0][ia] - psig(90.0)).abs() < 1.0 && (rows[0][ib] - PA).abs() < 1e-3);
+
+    // summary.json
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
+    for key in ["t_end_s", "steps", "wall_time_s", "n_states"] {
+        assert!(summary.get(key).is_some_and(|v| v.is_number()), "summary.json lacks numeric `{key}`: {summary}");
+    }
+    assert!((summary["t_end_s"].as_f64().unwrap() - 60.0).abs() < 1e-9);
+    assert_eq!(summary["n_states"].as_u64(), Some(2));
+    assert!(summary["steps"].as_u64().unwrap() > 0);
+
+    // the final pressures equalise to (P1 V1 + P2 V2) / (V1 + V2)
+    let p_eq = (psig(90.0) * 0.040 + PA * 0.020) / 0.060;
+    let last = rows.last().unwrap();
+    for (name, v) in [("tank_a.p", last[ia]), ("tank_b.p", last[ib]), ("tank_a.p", summary["final_outputs"]["tank_a.p"].as_f64().unwrap()), ("tank_b.p", summary["final_outputs"]["tank_b.p"].as_f64().unwrap())] {
+        let e = (v - p_eq).abs() / p_eq;
+        println!("{name}: {v:.2} Pa vs {p_eq:.2} Pa, relative error {e:.2e}");
+        assert!(e < 1e-3, "{name} = {v}, equalisation {p_eq}");
+    }
+    // and the CSV's last row is the summary's final state
+    assert!((last[ia] - summary["final_outputs"]["tank_a.p"].as_f64().unwrap()).abs() < 1e-6 * p_eq);
+}
