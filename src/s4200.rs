@@ -54,6 +54,7 @@ pub struct TestResult {
     pub wall_time_s: f64,
     pub steps: u64,
     pub simulated_s: f64,
+    pub solver: crate::solver::Stats,
 }
 
 struct Series<'a> {
@@ -226,7 +227,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
         }
         _ => unreachable!(),
     };
-    TestResult { name, pass, figures, rows, wall_time_s: run.wall_time_s, steps: run.stats.steps, simulated_s: run.t_end }
+    TestResult { name, pass, figures, rows, wall_time_s: run.wall_time_s, steps: run.stats.steps, simulated_s: run.t_end, solver: run.stats.clone() }
 }
 
 /// The head-end unit's command state.
@@ -276,6 +277,7 @@ pub fn write_report(dir: &Path, sys: &System, results: &[(TestResult, Run)]) -> 
                 "wall_time_s": r.wall_time_s,
                 "simulated_s": r.simulated_s,
                 "steps": r.steps,
+                "solver": r.solver,
             })
         })
         .collect();

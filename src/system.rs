@@ -221,6 +221,20 @@ impl System {
         ws.residual_evaluations += 1;
     }
 
+    /// Phases 3 (unless already done for the junctions) and 4 after `solve_algebraic`.
+    fn finish_phases(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], dydt: &mut [f64]) {
+        let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt };
+        if self.junctions.is_empty() {
+            ctx.net_flow.iter_mut().for_each(|v| *v = 0.0);
+            for &c in &self.flow_comps {
+                self.comps[c].flows(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
+            }
+        }
+        for &c in &self.state_comps {
+            self.comps[c].derivatives(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] });
+        }
+    }
+
     /// Residual row matched to unknown k.
     fn row(&self, ws: &Workspace, k: usize) -> f64 {
         ws.res[self.row_of_z[k]]
@@ -282,12 +296,14 @@ impl System {
             for (k, gk) in g.iter_mut().enumerate() {
                 *gk = self.row(ws, k);
             }
+            let mut ws_at_z = true;
             if !ws.zjac_valid {
                 if let Err(e) = self.algebraic_jacobian(ws, t, y, d, &z, &g) {
                     ws.z = z;
                     return Err(e);
                 }
                 fresh = true;
+                ws_at_z = false;
             }
             let mut max_step: f64 = 0.0;
             let mut worst = 0;
@@ -306,6 +322,12 @@ impl System {
                 }
             }
             if max_step < ALGEBRAIC_TOLERANCE {
+                // The workspace must hold phases 1-2 at (almost exactly) the solution; the last
+                // step is below tolerance, so the evaluation before it stands unless a Jacobian
+                // evaluation overwrote it.
+                if !ws_at_z {
+                    self.phases(ws, t, y, d, &z, None);
+                }
                 result = Ok(());
                 break;
             }
@@ -332,10 +354,15 @@ impl System {
 
     /// f(t, y): solve the algebraic unknowns, then the state derivatives.
     pub fn rhs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], dydt: &mut [f64]) -> Result<(), EvalError> {
-        self.solve_algebraic(ws, t, y, d)?;
-        let z = std::mem::take(&mut ws.z);
-        self.phases(ws, t, y, d, &z, Some(dydt));
-        ws.z = z;
+        if self.z_net.is_empty() {
+            let z = std::mem::take(&mut ws.z);
+            self.phases(ws, t, y, d, &z, Some(dydt));
+            ws.z = z;
+        } else {
+            // Newton leaves phases 1-2 (and 3 when there are junctions) evaluated at the solution.
+            self.solve_algebraic(ws, t, y, d)?;
+            self.finish_phases(ws, t, y, d, dydt);
+        }
         if let Some(k) = dydt.iter().position(|v| !v.is_finite()) {
             return Err(EvalError::NotFinite(self.state_names[k].clone()));
         }
@@ -353,9 +380,11 @@ impl System {
     pub fn outputs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
         let mut dy = vec![0.0; self.n_states()];
         self.solve_algebraic(ws, t, y, d)?;
-        let z = std::mem::take(&mut ws.z);
-        self.phases(ws, t, y, d, &z, None);
-        ws.z = z;
+        if self.z_net.is_empty() {
+            let z = std::mem::take(&mut ws.z);
+            self.phases(ws, t, y, d, &z, None);
+            ws.z = z;
+        }
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for (c, comp) in self.comps.iter().enumerate() {
             let n = self.n_outputs[c];
@@ -374,9 +403,11 @@ impl System {
             return Ok(());
         }
         self.solve_algebraic(ws, t, y, d)?;
-        let z = std::mem::take(&mut ws.z);
-        self.phases(ws, t, y, d, &z, None);
-        ws.z = z;
+        if self.z_net.is_empty() {
+            let z = std::mem::take(&mut ws.z);
+            self.phases(ws, t, y, d, &z, None);
+            ws.z = z;
+        }
         let mut dy = vec![0.0; self.n_states()];
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for &c in &self.discrete_comps {

@@ -17,11 +17,15 @@ pub struct Options {
     pub atol: f64,
     pub h_initial: f64,
     pub h_max: f64,
+    /// Step size after a discrete state changed.
+    pub h_after_event: f64,
+    /// Zero crossings are located to this time resolution, s.
+    pub event_time_tolerance: f64,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { rtol: 1e-5, atol: 1e-6, h_initial: 1e-4, h_max: f64::INFINITY }
+        Options { rtol: 1e-5, atol: 1e-6, h_initial: 1e-4, h_max: f64::INFINITY, h_after_event: 1e-3, event_time_tolerance: 1e-4 }
     }
 }
 
@@ -195,7 +199,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                 let k = (0..n_zc).find(|&k| (g0[k] > 0.0 && g1[k] <= 0.0) || (g0[k] < 0.0 && g1[k] >= 0.0)).unwrap();
                 let (mut glo, mut ghi) = (g0[k], g1[k]);
                 for _ in 0..50 {
-                    if (hi - lo) * h_used < 1e-9 * t1.abs().max(1.0) {
+                    if (hi - lo) * h_used < opts.event_time_tolerance {
                         break;
                     }
                     let mut th = lo + (hi - lo) * (glo / (glo - ghi));
@@ -262,6 +266,9 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             st.stats.events += 1;
             if d != d_before_event {
                 st.restart();
+                // A switch starts a fast transient (a pilot chamber fills in ~15 ms): restart
+                // with a small step rather than fail Newton with the old one.
+                h = h.min(opts.h_after_event);
             }
             if n_zc > 0 {
                 sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;

@@ -154,26 +154,45 @@ impl<'a> Stepper<'a> {
         let n = x.len();
         let mut mx = vec![0.0; n];
         let mut prev = f64::INFINITY;
-        for it in 0..NEWTON_MAX_ITER {
+        let mut refreshed = false;
+        let mut it = 0;
+        while it < NEWTON_MAX_ITER {
             self.rhs(t, x, d, fx)?;
             self.w.mass_times(self.sys, x, &mut mx);
             let mut r: Vec<f64> = (0..n).map(|i| mass_rhs[i] + D * h * fx[i] - mx[i]).collect();
             self.w.solve(&mut r);
             let dn = self.norm(&r);
-            for i in 0..n {
-                x[i] += r[i];
-            }
             if !dn.is_finite() {
                 return Ok(false);
             }
-            if dn < 1e-3 || (it > 0 && dn * (dn / prev) / (1.0 - (dn / prev).min(0.9)) < 0.02) {
+            let rate = dn / prev;
+            // Slow contraction: the flow laws are strongly nonlinear near equilibrium (a pilot
+            // chamber filling), so refresh the Jacobian at the current iterate once and go on.
+            if it > 0 && rate > 0.5 && !refreshed {
+                let f0 = fx.to_vec();
+                self.sys.jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
+                self.stats.jacobians += 1;
+                self.stats.rhs_evaluations += self.sys.colours.len() as u64;
+                self.jac_fresh = true;
+                self.factored_h = f64::NAN;
+                self.factor(h)?;
+                refreshed = true;
+                prev = f64::INFINITY;
+                it = 0;
+                continue;
+            }
+            for i in 0..n {
+                x[i] += r[i];
+            }
+            if dn < 1e-3 || (it > 0 && dn * rate / (1.0 - rate.min(0.9)) < 0.02) {
                 self.rhs(t, x, d, fx)?;
                 return Ok(true);
             }
-            if it > 1 && dn > 0.9 * prev {
+            if it > 1 && rate > 0.9 {
                 return Ok(false);
             }
             prev = dn;
+            it += 1;
         }
         Ok(false)
     }
