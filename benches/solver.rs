@@ -1,15 +1,31 @@
-//! Benchmarks of the main models (criterion). `cargo bench` reports medians.
+//! Benchmarks of the main models (criterion). `cargo bench` reports medians; compare runs as
+//! ratios. The S-4200 suite is the issue-3 target (five tests, 290 s simulated, 50 cars).
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
 
-fn two_reservoirs(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_reservoirs.yaml");
-    let (flat, sys) = consist::load_system(&path).unwrap();
-    let sc = flat.scenarios[0].clone();
-    c.bench_function("two_reservoirs", |b| {
-        b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap())
-    });
+fn model(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name)
 }
 
-criterion_group!(benches, two_reservoirs);
+fn two_reservoirs(c: &mut Criterion) {
+    let (flat, sys) = consist::load_system(&model("two_reservoirs.yaml")).unwrap();
+    let sc = flat.scenarios[0].clone();
+    c.bench_function("two_reservoirs_60s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap()));
+}
+
+fn ecp_single_car(c: &mut Criterion) {
+    let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
+    let sc = flat.scenarios[0].clone();
+    c.bench_function("ecp_single_car_80s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap()));
+}
+
+fn s4200_suite(c: &mut Criterion) {
+    let (flat, sys) = consist::load_system(&model("s4200_rack_50.yaml")).unwrap();
+    let mut g = c.benchmark_group("s4200");
+    g.sample_size(10);
+    g.bench_function("rack_50_all_five_tests", |b| b.iter(|| consist::s4200::run_suite(&flat, &sys, &mut |_, _| {}).unwrap()));
+    g.finish();
+}
+
+criterion_group!(benches, two_reservoirs, ecp_single_car, s4200_suite);
 criterion_main!(benches);

@@ -55,6 +55,11 @@ pub fn write_summary(dir: &Path, sys: &System, run: &Run, scenario: &str) -> Res
 
 /// A line plot of several series against time, as SVG.
 pub fn plot(path: &Path, title: &str, y_label: &str, t: &[f64], series: &[(String, Vec<f64>)]) -> Result<()> {
+    plot_with_references(path, title, y_label, t, series, &[])
+}
+
+/// As [`plot`], with dashed reference curves (a command's target, a tolerance band).
+pub fn plot_with_references(path: &Path, title: &str, y_label: &str, t: &[f64], series: &[(String, Vec<f64>)], references: &[(String, Vec<f64>)]) -> Result<()> {
     let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
     let err = |e: String| Error::io(path, e);
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -86,6 +91,14 @@ pub fn plot(path: &Path, title: &str, y_label: &str, t: &[f64], series: &[(Strin
             .map_err(|e| err(e.to_string()))?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+    }
+    for (i, (name, s)) in references.iter().enumerate() {
+        let colour = if i == 0 { BLACK.mix(0.7) } else { BLACK.mix(0.35) };
+        let points: Vec<(f64, f64)> = t.iter().copied().zip(s.iter().copied()).collect();
+        let drawn = chart.draw_series(DashedLineSeries::new(points, 6, 4, colour.stroke_width(1))).map_err(|e| err(e.to_string()))?;
+        if !name.is_empty() {
+            drawn.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(1)));
+        }
     }
     chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))?;

@@ -301,7 +301,22 @@ pub fn write_report(dir: &Path, sys: &System, results: &[(TestResult, Run)]) -> 
                 }
             }
         }
-        crate::output::plot(&dir.join(format!("s4200_{}.svg", r.name)), &format!("S-4200 {}: {}", r.name, sys.name), "pressure [psig]", &run.times, &series)?;
+        // The commanded cylinder pressure and the +-2 psi band, from the test's plan.
+        let plan = test_plans().into_iter().find(|p| p.0 == r.name).map(|p| p.2).unwrap_or_default();
+        let target: Vec<f64> = run
+            .times
+            .iter()
+            .map(|&t| {
+                let tbc = plan.iter().filter(|(tc, _)| *tc <= t).last().map(|p| p.1).unwrap_or(0.0);
+                if tbc >= 120.0 { EMERGENCY_PSIG } else { target_psig(tbc) }
+            })
+            .collect();
+        let references = vec![
+            ("commanded cylinder pressure".to_string(), target.clone()),
+            ("+-2 psi tolerance".to_string(), target.iter().map(|v| v + TOLERANCE_PSI).collect()),
+            ("".to_string(), target.iter().map(|v| v - TOLERANCE_PSI).collect()),
+        ];
+        crate::output::plot_with_references(&dir.join(format!("s4200_{}.svg", r.name)), &format!("S-4200 {}: {}", r.name, sys.name), "pressure [psig]", &run.times, &series, &references)?;
     }
     Ok(())
 }
