@@ -5,7 +5,7 @@
 //! time). The integrator sees an ODE  M ẏ = f(t, y)  with a constant sparse M.
 
 use crate::components::{Component, Ctx, EventIo, Io, Layout, PortKind};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 pub struct Net {
     pub kind: PortKind,
@@ -17,7 +17,7 @@ pub struct Net {
 
 /// Newton-Raphson settings for the algebraic unknowns.
 pub const ALGEBRAIC_TOLERANCE: f64 = 1e-11; // step, relative to each unknown's scale
-pub const ALGEBRAIC_MAX_ITERATIONS: usize = 40;
+pub const ALGEBRAIC_MAX_ITERATIONS: usize = 60;
 
 pub struct System {
     pub name: String,
@@ -68,7 +68,6 @@ pub struct Workspace {
     pot: Vec<f64>,
     net_flow: Vec<f64>,
     res: Vec<f64>,
-    res_base: Vec<f64>,
     dydt_scratch: Vec<f64>,
     /// Algebraic unknowns: the last converged values, the warm start of the next solve.
     pub z: Vec<f64>,
@@ -76,6 +75,15 @@ pub struct Workspace {
     zjac_inv: Vec<DMatrix<f64>>,
     zjac_valid: bool,
     pub residual_evaluations: u64,
+}
+
+impl std::fmt::Display for EvalError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EvalError::Algebraic(m) => f.write_str(m),
+            EvalError::NotFinite(s) => write!(f, "the derivative of `{s}` is not finite (NaN or infinite)"),
+        }
+    }
 }
 
 #[derive(Debug)]
@@ -160,7 +168,6 @@ impl System {
             pot: vec![0.0; self.nets.len()],
             net_flow: vec![0.0; self.nets.len()],
             res: vec![0.0; n_rows],
-            res_base: vec![0.0; n_rows],
             dydt_scratch: vec![0.0; self.n_states()],
             z: self.z0.clone(),
             zjac_inv: Vec::new(),
@@ -291,7 +298,7 @@ impl System {
         let mut fresh = false;
         let mut prev_step = f64::INFINITY;
         let mut result = Err(EvalError::Algebraic(String::new()));
-        for _iter in 0..ALGEBRAIC_MAX_ITERATIONS {
+        for iter in 0..ALGEBRAIC_MAX_ITERATIONS {
             self.phases(ws, t, y, d, &z, None);
             for (k, gk) in g.iter_mut().enumerate() {
                 *gk = self.row(ws, k);
@@ -335,8 +342,9 @@ impl System {
                 result = Err(EvalError::Algebraic(format!("Newton-Raphson on `{}` diverged", self.nets[self.z_net[worst]].name)));
                 break;
             }
-            // A stale Jacobian that no longer contracts well is refreshed.
-            if !fresh && max_step > 0.3 * prev_step {
+            // A Jacobian that no longer contracts well is refreshed (full Newton from here): the
+            // flow laws are steep near equal pressures, so a Jacobian from far away is poor.
+            if max_step > 0.3 * prev_step || (!fresh && iter > 2) {
                 ws.zjac_valid = false;
             }
             prev_step = max_step;
@@ -437,7 +445,7 @@ impl System {
     /// Event iteration: update discrete states until none changes (Modelica's event iteration).
     pub fn update_discrete(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &mut Vec<f64>) -> Result<usize, String> {
         for round in 0..50 {
-            let pot = self.potentials(ws, t, y, d).map_err(|e| format!("{e:?}"))?;
+            let pot = self.potentials(ws, t, y, d).map_err(|e| e.to_string())?;
             let before = d.clone();
             for &c in &self.discrete_comps {
                 let mut io = EventIo { t, y, pot: &pot, d, lay: &self.layouts[c] };

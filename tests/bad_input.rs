@@ -219,3 +219,34 @@ fn structurally_singular_mechanical_net() {
     let y = "name: s\ncomponents:\n  tank_a: {kind: reservoir, volume: \"40 L\"}\n  ch: {kind: chamber, initial_volume: \"7.6 cm3\", area: \"0.5 cm2\"}\n  passage: {kind: valve_passage, diameter: \"0.5 cm\", max_stroke: \"0.15 cm\"}\nconnections:\n  - [tank_a.port, passage.a]\n  - [passage.b, ch.port]\n  - [ch.stroke, passage.stroke]\n";
     expect_error("check", y, 4, Some("components.ch"), &["structurally singular", "`ch.stroke`"]);
 }
+
+/// A solver failure names the time and what misbehaved: a junction between two closed orifices
+/// has a flow balance that does not depend on its pressure (numerically singular).
+#[test]
+fn solver_failure_names_time_and_unknown() {
+    let yaml = r#"name: closes
+components:
+  tank: {kind: reservoir, volume: "40 L", p0: "90 psig"}
+  first: {kind: orifice, area: "1 mm2", open: 0}
+  second: {kind: orifice, area: "1 mm2", open: 0}
+  air: {kind: atmosphere}
+connections:
+  - [tank.port, first.a]
+  - [first.b, second.a]
+  - [second.b, air.port]
+scenarios:
+  default:
+    duration: "2 s"
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("closes.yaml");
+    std::fs::write(&file, yaml).unwrap();
+    let out = consist(&["run", file.to_str().unwrap(), "--out", dir.path().join("o").to_str().unwrap()], dir.path());
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.code().is_some_and(|c| c != 0 && c != 101), "exit {:?}: {stderr}", out.status.code());
+    let msg = stderr.trim_end();
+    assert_eq!(msg.lines().count(), 1, "{msg:?}");
+    assert!(msg.contains("solver failed at t = 0.0"), "expected the failure time in {msg:?}");
+    assert!(msg.contains("singular"), "expected the cause in {msg:?}");
+    assert!(msg.contains("first.b"), "expected the junction `first.b` named in {msg:?}");
+}

@@ -4,7 +4,7 @@
 use super::library::{Composite, Library, Origin, ParamExpr, Part};
 use super::scenario::Scenario;
 use crate::components::{Kind, Params};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::units::parse_for;
 use std::collections::{BTreeMap, HashMap};
 use std::rc::Rc;
