@@ -22,6 +22,15 @@ enum Command {
     },
     /// Validate a model and print the flattened system without running it.
     Check { model: PathBuf },
+    /// Run two models (each its default or the named scenario) and write side-by-side figures and plots.
+    Compare {
+        a: PathBuf,
+        b: PathBuf,
+        #[arg(long)]
+        scenario: Option<String>,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Run the AAR S-4200 rack tests; writes s4200.json and one plot per test; exits 1 on a failure.
     S4200 {
         model: PathBuf,
@@ -36,6 +45,7 @@ pub fn main() -> i32 {
         Some(Command::Run { model, scenario, out }) => run(&model, scenario.as_deref(), &out),
         Some(Command::Check { model }) => check(&model),
         Some(Command::S4200 { model, out }) => s4200(&model, &out),
+        Some(Command::Compare { a, b, scenario, out }) => compare(&a, &b, scenario.as_deref(), &out),
         None => {
             let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_reservoirs.yaml");
             run(&default, None, Path::new("out"))
@@ -123,6 +133,61 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
         run.t_end / run.wall_time_s.max(1e-9),
         out.display()
     );
+    Ok(())
+}
+
+/// Simulate one model for `compare`, writing its own files under `dir`.
+fn simulate_into(path: &Path, scenario: Option<&str>, dir: &Path) -> Result<(consist::system::System, solver::Run, String), Error> {
+    let (flat, sys) = consist::load_system(path)?;
+    let sc = pick_scenario(&flat, scenario)?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let bar = progress_bar(sc.duration_s);
+    let run = solver::simulate(&sys, &sc, &solver::Options::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    bar.finish_and_clear();
+    output::write_timeseries(dir, &sys, &run)?;
+    output::write_summary(dir, &sys, &run, &sc.name)?;
+    Ok((sys, run, sc.name))
+}
+
+fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
+    let (sa, ra, sca) = simulate_into(a, scenario, &out.join("a"))?;
+    let (sb, rb, scb) = simulate_into(b, scenario, &out.join("b"))?;
+    // Outputs both models have, final values side by side.
+    let common: Vec<&String> = sa.output_names.iter().filter(|n| sb.output_index(n).is_some()).collect();
+    let mut rows = Vec::new();
+    println!("{:<48} {:>16} {:>16}", "output (final value)", sa.name, sb.name);
+    for n in &common {
+        let va = ra.outputs.last().map(|o| o[sa.output_index(n).unwrap()]).unwrap_or(f64::NAN);
+        let vb = rb.outputs.last().map(|o| o[sb.output_index(n).unwrap()]).unwrap_or(f64::NAN);
+        println!("{:<48} {:>16.6e} {:>16.6e}", n, va, vb);
+        rows.push(serde_json::json!({"output": n, "a": va, "b": vb}));
+    }
+    let doc = serde_json::json!({
+        "a": {"model": sa.name, "scenario": sca, "summary": output::summary_json(&sa, &ra, &sca)},
+        "b": {"model": sb.name, "scenario": scb, "summary": output::summary_json(&sb, &rb, &scb)},
+        "final_outputs": rows,
+    });
+    let path = out.join("compare.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).map_err(|e| Error::io(&path, e))?;
+    // Pressures both models have, B resampled on A's times.
+    let interp = |t: f64, ts: &[f64], vs: &[f64]| -> f64 {
+        match ts.iter().position(|&x| x >= t) {
+            Some(0) => vs[0],
+            Some(k) => vs[k - 1] + (vs[k] - vs[k - 1]) * (t - ts[k - 1]) / (ts[k] - ts[k - 1]).max(1e-300),
+            None => *vs.last().unwrap_or(&f64::NAN),
+        }
+    };
+    let mut series = Vec::new();
+    for n in common.iter().filter(|n| sa.output_units[sa.output_index(n).unwrap()] == "Pa").take(4) {
+        let (ka, kb) = (sa.output_index(n).unwrap(), sb.output_index(n).unwrap());
+        let vb: Vec<f64> = rb.outputs.iter().map(|o| consist::units::pa_to_psig(o[kb])).collect();
+        series.push((format!("{}: {n}", sa.name), ra.outputs.iter().map(|o| consist::units::pa_to_psig(o[ka])).collect()));
+        series.push((format!("{}: {n}", sb.name), ra.times.iter().map(|&t| interp(t, &rb.times, &vb)).collect()));
+    }
+    if !series.is_empty() {
+        output::plot(&out.join("compare_pressures.svg"), &format!("{} vs {}", sa.name, sb.name), "pressure [psig]", &ra.times, &series)?;
+    }
+    println!("wrote {}/compare.json, {0}/compare_pressures.svg, {0}/a/, {0}/b/", out.display());
     Ok(())
 }
 

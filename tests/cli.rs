@@ -76,3 +76,32 @@ fn run_writes_timeseries_and_summary() {
     // and the CSV's last row is the summary's final state
     assert!((last[ia] - summary["final_outputs"]["tank_a.p"].as_f64().unwrap()).abs() < 1e-6 * p_eq);
 }
+
+/// `consist compare A B` runs both and writes the final outputs side by side: here model B
+/// starts tank_b at 30 psig and must end at its own equalisation pressure.
+#[test]
+fn compare_writes_both_runs_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let a = root.join("models/two_reservoirs.yaml");
+    let b_text = std::fs::read_to_string(&a)
+        .unwrap()
+        .replace("p0: \"0 psig\"", "p0: \"30 psig\"")
+        .replace("[pneumatic.yaml]", &format!("[\"{}\"]", root.join("library/pneumatic.yaml").display()));
+    let b = dir.path().join("b.yaml");
+    std::fs::write(&b, b_text).unwrap();
+    let out = dir.path().join("cmp");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_consist"))
+        .args(["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let psig = |x: f64| x * 6894.757 + 101_325.0;
+    let expected_b = (psig(90.0) * 40.0 + psig(30.0) * 20.0) / 60.0;
+    let rows = doc["final_outputs"].as_array().unwrap();
+    let tank_b = rows.iter().find(|r| r["output"] == "tank_b.p").unwrap();
+    assert!((tank_b["b"].as_f64().unwrap() / expected_b - 1.0).abs() < 1e-3, "{tank_b}");
+    assert!(tank_b["a"].as_f64().unwrap() < tank_b["b"].as_f64().unwrap());
+    assert!(out.join("compare_pressures.svg").is_file() && out.join("a/timeseries.csv").is_file() && out.join("b/summary.json").is_file());
+}
