@@ -47,7 +47,7 @@ pub fn main() -> i32 {
         Some(Command::S4200 { model, out }) => s4200(&model, &out),
         Some(Command::Compare { a, b, scenario, out }) => compare(&a, &b, scenario.as_deref(), &out),
         None => {
-            let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_reservoirs.yaml");
+            let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/ecp_single_car.yaml");
             run(&default, None, Path::new("out"))
         }
     };
