@@ -297,6 +297,7 @@ impl System {
         let mut g = vec![0.0; n_z];
         let mut fresh = false;
         let mut prev_step = f64::INFINITY;
+        let mut last = (0, f64::NAN);
         let mut result = Err(EvalError::Algebraic(String::new()));
         for iter in 0..ALGEBRAIC_MAX_ITERATIONS {
             self.phases(ws, t, y, d, &z, None);
@@ -348,10 +349,16 @@ impl System {
                 ws.zjac_valid = false;
             }
             prev_step = max_step;
-            result = Err(EvalError::Algebraic(format!(
-                "Newton-Raphson on `{}` did not converge (last step {:.3e} of its scale)",
-                self.nets[self.z_net[worst]].name, max_step
-            )));
+            last = (worst, max_step);
+        }
+        if let Err(EvalError::Algebraic(m)) = &result {
+            if m.is_empty() {
+                // Built only on failure: this loop runs inside every residual evaluation.
+                result = Err(EvalError::Algebraic(format!(
+                    "Newton-Raphson on `{}` did not converge in {ALGEBRAIC_MAX_ITERATIONS} iterations (last step {:.3e} of its scale)",
+                    self.nets[self.z_net[last.0]].name, last.1
+                )));
+            }
         }
         if result.is_err() {
             ws.zjac_valid = false;
@@ -386,13 +393,8 @@ impl System {
 
     /// Outputs of every component at (t, y, d).
     pub fn outputs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
-        let mut dy = vec![0.0; self.n_states()];
-        self.solve_algebraic(ws, t, y, d)?;
-        if self.z_net.is_empty() {
-            let z = std::mem::take(&mut ws.z);
-            self.phases(ws, t, y, d, &z, None);
-            ws.z = z;
-        }
+        self.evaluate_potentials(ws, t, y, d)?;
+        let mut dy = std::mem::take(&mut ws.dydt_scratch);
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for (c, comp) in self.comps.iter().enumerate() {
             let n = self.n_outputs[c];
@@ -402,21 +404,29 @@ impl System {
             let off = self.output_offset[c];
             comp.eval_outputs(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut out[off..off + n]);
         }
+        ws.dydt_scratch = dy;
         Ok(())
     }
 
-    /// Zero-crossing functions at (t, y, d); `ws` must hold a full evaluation at this point.
-    pub fn zero_crossings(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        if self.n_zc == 0 {
-            return Ok(());
-        }
+    /// Potentials of every net at (t, y, d) in the workspace: the algebraic solve, or phase 1 alone
+    /// when there are no algebraic unknowns.
+    fn evaluate_potentials(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64]) -> Result<(), EvalError> {
         self.solve_algebraic(ws, t, y, d)?;
         if self.z_net.is_empty() {
             let z = std::mem::take(&mut ws.z);
             self.phases(ws, t, y, d, &z, None);
             ws.z = z;
         }
-        let mut dy = vec![0.0; self.n_states()];
+        Ok(())
+    }
+
+    /// Zero-crossing functions at (t, y, d).
+    pub fn zero_crossings(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        if self.n_zc == 0 {
+            return Ok(());
+        }
+        self.evaluate_potentials(ws, t, y, d)?;
+        let mut dy = std::mem::take(&mut ws.dydt_scratch);
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for &c in &self.discrete_comps {
             let n = self.comps[c].n_zero_crossings();
@@ -426,6 +436,7 @@ impl System {
             let off = self.layouts[c].zero_crossing_offset;
             self.comps[c].zero_crossings(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut g[off..off + n]);
         }
+        ws.dydt_scratch = dy;
         Ok(())
     }
 
