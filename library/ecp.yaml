@@ -74,12 +74,15 @@ parts:
       pipe_emergency_threshold: {value: "45 psig", source: "our choice (no value in the thesis): well below any service reduction (at most 26 psi from 90 psig, 49 CFR 232)"}
       sampling_period: {value: "0 s", source: "our choice: decisions at threshold crossings (continuous-time logic)"}
       ecp_mode: {value: 1, source: "ECP mode: cut-out valve energised (thesis section 2.3)"}
+      beacon_period: {value: "1 s", source: "thesis section 2.3: the EOT broadcasts a beacon every second"}
+      missed_beacons: {value: 3, source: "thesis section 2.3: loss of 3 consecutive EOT beacons"}
 
   ecp_car:
     doc: >
       A stand-alone ECP car (thesis Fig. 10-12): auxiliary and emergency reservoirs, brake
       cylinder, the four-valve manifold, the CCD and the charging valves from the brake pipe.
-      Ports: `brake_pipe` (the car's branch pipe), `tbc` (the trainline's brake command).
+      Ports: `brake_pipe` (the car's branch pipe), `tbc` (the trainline's brake command),
+      `beacon` (end-of-train beacons), `critical_loss` (network broadcast, in), `beacon_lost` (out).
     components:
       auxiliary_reservoir: {kind: auxiliary_reservoir}
       emergency_reservoir: {kind: emergency_reservoir}
@@ -112,3 +115,6 @@ parts:
     ports:
       brake_pipe: charge_auxiliary.a
       tbc: ccd.tbc
+      beacon: ccd.beacon
+      critical_loss: ccd.critical_loss
+      beacon_lost: ccd.beacon_lost

@@ -18,6 +18,8 @@ components:
     tap_spacing: "150 ft"
   end_cap: {kind: plug}
   car: {kind: ecp_car, count: 50}
+  eot: {kind: end_of_train_device}
+  network: {kind: ecp_network, cars: 50}
 connections:
   - [heu.tbc, trainline.input]
   - [main_reservoir.port, feed_valve.supply]
@@ -27,6 +29,13 @@ connections:
     connect: ["pipe.tap[{i}]", "car[{i}].brake_pipe"]
   - for: i in 0..50
     connect: ["trainline.output", "car[{i}].tbc"]
+  - for: i in 0..50
+    connect: ["eot.beacon", "car[{i}].beacon"]
+  - for: i in 0..50
+    connect: ["car[{i}].beacon_lost", "network.loss[{i}]"]
+  - for: i in 0..50
+    connect: ["network.critical_loss", "car[{i}].critical_loss"]
+  - [network.critical_loss, heu.critical_loss]
 scenarios:
   full_service:
     duration: "51 s"
@@ -34,3 +43,9 @@ scenarios:
     events:
       - {at: "1 s", set: {heu.tbc_percent: 100}}
       - {at: "31 s", set: {heu.tbc_percent: 0}}
+  eot_failure:
+    doc: The end-of-train device falls silent at 5.5 s; after 3 missed beacons the cars report, the network broadcasts critical loss and every car applies emergency.
+    duration: "20 s"
+    sample: "0.05 s"
+    events:
+      - {at: "5.5 s", set: {eot.healthy: 0}}

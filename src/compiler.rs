@@ -142,7 +142,9 @@ pub fn compile(model: &FlatModel) -> Result<System> {
     }
     for (ci, c) in comps.iter().enumerate() {
         for (p, spec) in c.ports().iter().enumerate() {
-            if !connected[port_base[ci] + p] {
+            // A signal output nobody reads is harmless (a report no one listens to).
+            let unread_output = spec.kind == PortKind::Signal && spec.role == PortRole::Owner;
+            if !connected[port_base[ci] + p] && !unread_output {
                 let inst = &model.instances[ci];
                 return Err(inst.origin.error(format!(
                     "port `{}` of `{}` (kind `{}`, {} {:?}) is not connected (a dangling port)",

@@ -106,3 +106,80 @@ connections:
         assert!(x.iter().all(|v| *v == 0.0), "{valve} lifted: {:?}", x.iter().copied().fold(0.0, f64::max));
     }
 }
+
+/// Fail-safe: the end-of-train device falls silent at 10.5 s. Its last beacon was at 10 s, so the
+/// third missed beacon is due at 13 s and the CCD declares the loss half a period later, 13.5 s;
+/// until then the brake stays released, afterwards it reaches emergency within the S-4200 10 s.
+#[test]
+fn silent_end_of_train_device_brings_emergency_after_three_missed_beacons() {
+    let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
+    let sc = flat.scenarios.iter().find(|s| s.name == "eot_failure").unwrap().clone();
+    let silent_at = sc.commands[0].at_s;
+    let (period, missed) = (1.0, 3.0);
+    let detected_at = (silent_at / period).floor() * period + (missed + 0.5) * period;
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
+    for (k, &t) in run.times.iter().enumerate() {
+        let psig = pa_to_psig(p[k]);
+        if t < detected_at - 1e-9 {
+            assert!(psig < 0.5, "t = {t}: brake applied ({psig:.2} psig) before the loss was due at {detected_at} s");
+        }
+        if t >= detected_at + 10.0 {
+            assert!((psig - 76.8).abs() <= 2.0, "t = {t}: {psig:.2} psig, expected emergency 76.8 +- 2");
+        }
+    }
+    // It did apply, right after the deadline.
+    let k = run.times.iter().position(|&t| t >= detected_at + 0.5).unwrap();
+    assert!(pa_to_psig(p[k]) > 1.0, "no application 0.5 s after the loss at {detected_at} s");
+}
+
+/// The network broadcasts critical loss only when the quorum (the reporting CCD and two others)
+/// agree: two reports are not enough, three are.
+#[test]
+fn critical_loss_needs_a_quorum_of_three() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("network.yaml");
+    std::fs::write(
+        &path,
+        r#"
+components:
+  report: {kind: signal_source, value: 0, count: 4}
+  network: {kind: ecp_network, cars: 4}
+  heu: {kind: head_end_unit}
+connections:
+  - for: i in 0..4
+    connect: ["report[{i}].out", "network.loss[{i}]"]
+  - [network.critical_loss, heu.critical_loss]
+scenarios:
+  default:
+    duration: "3 s"
+    sample: "0.5 s"
+    events:
+      - {at: "1 s", set: {"report[0].value": 1, "report[1].value": 1}}
+      - {at: "2 s", set: {"report[3].value": 1}}
+"#,
+    )
+    .unwrap();
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let sc = flat.scenarios[0].clone();
+    // The scenario runs (its targets resolve); then the same steps are replayed on the discrete
+    // states directly, where the network's decision can be read.
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    assert_eq!(run.t_end, 3.0);
+    let k_command = sys.discrete_index("heu.tbc_percent").unwrap();
+    let k_critical = sys.discrete_index("network.critical_loss").unwrap();
+    let mut d = sys.d0.clone();
+    let mut ws = sys.workspace();
+    let y = sys.y0.clone();
+    // Two reports: no broadcast.
+    d[sys.discrete_index("report[0].value").unwrap()] = 1.0;
+    d[sys.discrete_index("report[1].value").unwrap()] = 1.0;
+    sys.update_discrete(&mut ws, 1.0, &y, &mut d).unwrap();
+    assert_eq!(d[k_critical], 0.0);
+    assert_eq!(d[k_command], 0.0);
+    // A third: critical loss, and the head end commands emergency (120 %).
+    d[sys.discrete_index("report[3].value").unwrap()] = 1.0;
+    sys.update_discrete(&mut ws, 2.0, &y, &mut d).unwrap();
+    assert_eq!(d[k_critical], 1.0);
+    assert_eq!(d[k_command], 120.0);
+}

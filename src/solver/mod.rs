@@ -264,7 +264,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         if event {
             sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
             st.stats.events += 1;
-            if d != d_before_event {
+            if d != d_before_event && st.dynamics_changed(t, &y, &d_before_event, &d).map_err(|f| step_error(t, f))? {
                 st.restart();
                 // A switch starts a fast transient (a pilot chamber fills in ~15 ms): restart
                 // with a small step rather than fail Newton with the old one.

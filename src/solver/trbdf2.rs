@@ -93,10 +93,25 @@ impl<'a> Stepper<'a> {
         })
     }
 
-    /// After a discrete event: the derivative belongs to the old discrete state. The Jacobian is
-    /// kept (a switch changes a few entries; Newton refreshes it if it stops converging).
+    /// Whether a discrete change at (t, y) from `d_old` to `d_new` changed the derivative. Many
+    /// changes do not (a beacon count, a controller mode that drives no valve yet); those keep the
+    /// step size and the LU. Leaves `f_n` valid for `d_new`.
+    pub fn dynamics_changed(&mut self, t: f64, y: &[f64], d_old: &[f64], d_new: &[f64]) -> Result<bool, StepFailure> {
+        if !self.f_n_valid {
+            self.ensure_f_n(t, y, d_old)?;
+        }
+        let mut f = vec![0.0; y.len()];
+        self.rhs(t, y, d_new, &mut f)?;
+        let changed = f != self.f_n;
+        self.f_n = f;
+        self.f_n_valid = true;
+        Ok(changed)
+    }
+
+    /// After a discrete event that changed the dynamics (`dynamics_changed` has already
+    /// evaluated the new derivative): the Jacobian is kept but marked stale (a switch changes a
+    /// few entries; Newton refreshes it if it stops converging).
     pub fn restart(&mut self) {
-        self.f_n_valid = false;
         self.jac_fresh = false;
     }
 

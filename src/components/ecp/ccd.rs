@@ -12,6 +12,9 @@
 //! - A brake-pipe pressure below `pipe_emergency_threshold` is an emergency too (the pipe carries
 //!   the emergency in the overlay and stand-alone layouts).
 //! - The cut-out solenoid is energised in ECP mode (`ecp_mode: 1`).
+//! - Fail-safe: a CCD that has seen no new end-of-train beacon for `missed_beacons` periods
+//!   reports `beacon_lost`; when the network broadcasts `critical_loss` (a quorum of cars agree),
+//!   it applies emergency (see `failsafe.rs`).
 //! Decisions happen at zero crossings of the threshold functions (continuous-time logic), or,
 //! with `sampling_period` > 0, only at sample instants, as a microprocessor polls.
 
@@ -28,6 +31,8 @@ pub struct CarControlDevice {
     pipe_emergency: f64,
     sampling_period: f64,
     ecp_mode: bool,
+    beacon_period: f64,
+    missed_beacons: f64,
 }
 
 // Ports.
@@ -42,11 +47,17 @@ const OUT_APPLICATION: usize = 7;
 const OUT_EMERGENCY: usize = 8;
 const OUT_CHARGE_AUX: usize = 9;
 const OUT_CHARGE_EM: usize = 10;
+const BEACON: usize = 11;
+const CRITICAL_LOSS: usize = 12;
+const OUT_BEACON_LOST: usize = 13;
 // Discrete states.
 const D_MODE: usize = 0; // -1 release, 0 lap, 1 apply
 const D_EMERGENCY: usize = 1;
 const D_CHARGE_AUX: usize = 2;
 const D_CHARGE_EM: usize = 3;
+const D_LAST_BEACON: usize = 4;
+const D_LAST_BEACON_TIME: usize = 5;
+const D_BEACON_LOST: usize = 6;
 const N_ZC: usize = 9;
 
 pub const CAR_CONTROL_DEVICE: Kind = Kind {
@@ -61,6 +72,8 @@ pub const CAR_CONTROL_DEVICE: Kind = Kind {
         param("pipe_emergency_threshold", Dim::PRESSURE, "brake-pipe pressure below which the car applies emergency"),
         param_or("sampling_period", Dim::TIME, 0.0, "0: decide at threshold crossings; > 0: poll at this period"),
         param_or("ecp_mode", Dim::NONE, 1.0, "1: ECP mode (cut-out valve energised); 0: cut out, conventional brake in control"),
+        param_or("beacon_period", Dim::TIME, 1.0, "expected interval of end-of-train beacons"),
+        param_or("missed_beacons", Dim::NONE, 3.0, "consecutive missed beacons that make a loss"),
     ],
     build: |p| {
         let band = p.positive("band")?;
@@ -80,6 +93,9 @@ pub const CAR_CONTROL_DEVICE: Kind = Kind {
             PortSpec::new("emergency_solenoid", PortKind::Signal, PortRole::Owner),
             PortSpec::new("charge_auxiliary", PortKind::Signal, PortRole::Owner),
             PortSpec::new("charge_emergency", PortKind::Signal, PortRole::Owner),
+            PortSpec::new("beacon", PortKind::Signal, PortRole::Sense),
+            PortSpec::new("critical_loss", PortKind::Signal, PortRole::Sense),
+            PortSpec::new("beacon_lost", PortKind::Signal, PortRole::Owner),
         ];
         Ok(Box::new(CarControlDevice {
             ports,
@@ -91,6 +107,8 @@ pub const CAR_CONTROL_DEVICE: Kind = Kind {
             pipe_emergency: p.positive("pipe_emergency_threshold")?,
             sampling_period: p.non_negative("sampling_period")?,
             ecp_mode: p.get("ecp_mode") > 0.5,
+            beacon_period: p.positive("beacon_period")?,
+            missed_beacons: p.positive("missed_beacons")?,
         }))
     },
 };
@@ -147,6 +165,9 @@ impl Component for CarControlDevice {
             DiscreteSpec { name: "emergency".into(), init: 0.0 },
             DiscreteSpec { name: "charging_auxiliary".into(), init: 0.0 },
             DiscreteSpec { name: "charging_emergency".into(), init: 0.0 },
+            DiscreteSpec { name: "last_beacon".into(), init: 0.0 },
+            DiscreteSpec { name: "last_beacon_time".into(), init: 0.0 },
+            DiscreteSpec { name: "beacon_lost".into(), init: 0.0 },
         ]
     }
     fn potentials(&self, io: &mut Io) {
@@ -159,6 +180,7 @@ impl Component for CarControlDevice {
         io.set_potential(OUT_EMERGENCY, (apply && emergency) as u8 as f64);
         io.set_potential(OUT_CHARGE_AUX, io.discrete(D_CHARGE_AUX));
         io.set_potential(OUT_CHARGE_EM, io.discrete(D_CHARGE_EM));
+        io.set_potential(OUT_BEACON_LOST, io.discrete(D_BEACON_LOST));
     }
     fn n_zero_crossings(&self) -> usize {
         if self.sampling_period > 0.0 {
@@ -183,14 +205,27 @@ impl Component for CarControlDevice {
         g[7] = io.p(EMERGENCY) - self.recharge_threshold;
         g[8] = io.p(PIPE) - self.pipe_emergency;
     }
-    fn next_time_event(&self, t: f64, _d: &[f64]) -> Option<f64> {
-        if self.sampling_period > 0.0 {
-            Some(((t / self.sampling_period).floor() + 1.0) * self.sampling_period)
-        } else {
-            None
+    fn next_time_event(&self, t: f64, d: &[f64]) -> Option<f64> {
+        // The beacon deadline: half a period after the last expected beacon.
+        let deadline = d[D_LAST_BEACON_TIME] + (self.missed_beacons + 0.5) * self.beacon_period;
+        let deadline = (d[D_BEACON_LOST] < 0.5 && deadline > t).then_some(deadline);
+        let sample = (self.sampling_period > 0.0).then(|| ((t / self.sampling_period).floor() + 1.0) * self.sampling_period);
+        match (deadline, sample) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
         }
     }
     fn update_discrete(&self, io: &mut EventIo) {
+        // Beacons are watched at every event, whatever the control sampling.
+        let count = io.p(BEACON);
+        if count != io.discrete(D_LAST_BEACON) {
+            io.set_discrete(D_LAST_BEACON, count);
+            io.set_discrete(D_LAST_BEACON_TIME, io.t);
+            io.set_discrete(D_BEACON_LOST, 0.0);
+        } else if io.t >= io.discrete(D_LAST_BEACON_TIME) + (self.missed_beacons + 0.5) * self.beacon_period - 1e-9 {
+            io.set_discrete(D_BEACON_LOST, 1.0);
+        }
+        let critical = io.p(CRITICAL_LOSS) > 0.5;
         if self.sampling_period > 0.0 {
             let k = (io.t / self.sampling_period).round();
             if (io.t - k * self.sampling_period).abs() > 1e-9 {
@@ -199,8 +234,8 @@ impl Component for CarControlDevice {
         }
         let tbc = io.p(TBC);
         // Emergency latches until the command returns to zero (release after emergency).
-        let mut emergency = io.discrete(D_EMERGENCY) > 0.5 || self.emergency(tbc, io.p(PIPE));
-        if tbc <= 0.0 && io.p(PIPE) >= self.pipe_emergency {
+        let mut emergency = io.discrete(D_EMERGENCY) > 0.5 || self.emergency(tbc, io.p(PIPE)) || critical;
+        if tbc <= 0.0 && io.p(PIPE) >= self.pipe_emergency && !critical {
             emergency = false;
         }
         io.set_discrete(D_EMERGENCY, emergency as u8 as f64);

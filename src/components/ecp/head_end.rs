@@ -2,7 +2,8 @@
 //!
 //! The HEU holds the train brake command TBC in percent of full-service cylinder pressure: 0-100 %
 //! in 1 % steps, a command between 0 and the minimum service raised to it, 120 % for emergency
-//! (S-4200 as quoted by the thesis section 2.3). Scenarios set `heu.tbc_percent`. The trainline
+//! (S-4200 as quoted by the thesis section 2.3). Scenarios set `heu.tbc_percent`; a critical loss
+//! on the network makes the HEU command emergency itself. The trainline
 //! delivers the command to every car at once, after a configurable latency (default 0).
 
 use crate::components::*;
@@ -22,7 +23,13 @@ pub const HEAD_END_UNIT: Kind = Kind {
         if !(0.0..=100.0).contains(&m) {
             return Err(format!("parameter `minimum_service` must be within 0-100 %, got {m}"));
         }
-        Ok(Box::new(HeadEndUnit { ports: vec![PortSpec::new("tbc", PortKind::Signal, PortRole::Owner)], minimum_percent: m }))
+        Ok(Box::new(HeadEndUnit {
+            ports: vec![
+                PortSpec::new("tbc", PortKind::Signal, PortRole::Owner),
+                PortSpec::new("critical_loss", PortKind::Signal, PortRole::Sense),
+            ],
+            minimum_percent: m,
+        }))
     },
 };
 
@@ -57,8 +64,8 @@ impl Component for HeadEndUnit {
         io.set_potential(0, io.discrete(0));
     }
     fn update_discrete(&self, io: &mut EventIo) {
-        let q = self.quantise(io.discrete(0));
-        io.set_discrete(0, q);
+        let requested = if io.p(1) > 0.5 { 120.0 } else { io.discrete(0) };
+        io.set_discrete(0, self.quantise(requested));
     }
 }
 

@@ -5,10 +5,18 @@
 
 mod ccd;
 mod charging_valve;
+mod failsafe;
 mod head_end;
 
 pub use ccd::CarControlDevice;
 
 use super::Kind;
 
-pub static KINDS: &[Kind] = &[head_end::HEAD_END_UNIT, head_end::TRAINLINE, ccd::CAR_CONTROL_DEVICE, charging_valve::SOLENOID_VALVE];
+pub static KINDS: &[Kind] = &[
+    head_end::HEAD_END_UNIT,
+    head_end::TRAINLINE,
+    ccd::CAR_CONTROL_DEVICE,
+    charging_valve::SOLENOID_VALVE,
+    failsafe::END_OF_TRAIN_DEVICE,
+    failsafe::ECP_NETWORK,
+];
