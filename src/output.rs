@@ -1,4 +1,5 @@
-//! Results: `timeseries.csv` (t, then every state and output), `summary.json`, and SVG plots.
+//! Results: `timeseries.csv` (t, then every state, output and discrete state), `summary.json`,
+//! and SVG plots.
 
 use crate::error::{Error, Result};
 use crate::solver::Run;
@@ -14,6 +15,7 @@ pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
     let mut header = vec!["t".to_string()];
     header.extend(sys.state_names.iter().cloned());
     header.extend(sys.output_names.iter().cloned());
+    header.extend(sys.discrete_names.iter().cloned());
     let io = |e: std::io::Error| Error::io(&path, e);
     writeln!(w, "{}", header.join(",")).map_err(io)?;
     for (k, t) in run.times.iter().enumerate() {
@@ -21,6 +23,10 @@ pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
         for v in run.states[k].iter().chain(&run.outputs[k]) {
             line.push(',');
             line.push_str(&format!("{v:.9e}"));
+        }
+        for v in &run.discrete[k] {
+            line.push(',');
+            line.push_str(&format!("{v}"));
         }
         writeln!(w, "{line}").map_err(io)?;
     }

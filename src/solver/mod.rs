@@ -34,6 +34,8 @@ pub struct Run {
     pub times: Vec<f64>,
     pub states: Vec<Vec<f64>>,
     pub outputs: Vec<Vec<f64>>,
+    /// Discrete states (solenoid commands, controller modes, the brake command) at each sample.
+    pub discrete: Vec<Vec<f64>>,
     pub stats: Stats,
     pub t_end: f64,
     pub stop_reason: String,
@@ -123,7 +125,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
     apply_commands(t, &mut next_cmd, &mut d);
     sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
 
-    let mut run = Run { times: Vec::new(), states: Vec::new(), outputs: Vec::new(), stats: Stats::default(), t_end: 0.0, stop_reason: "duration".into(), wall_time_s: 0.0 };
+    let mut run = Run { times: Vec::new(), states: Vec::new(), outputs: Vec::new(), discrete: Vec::new(), stats: Stats::default(), t_end: 0.0, stop_reason: "duration".into(), wall_time_s: 0.0 };
     let mut out = vec![0.0; sys.output_names.len()];
     // Record a sample; true when the stop condition holds.
     let mut record = |st: &mut Stepper, t: f64, y: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
@@ -131,6 +133,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         run.times.push(t);
         run.states.push(y.to_vec());
         run.outputs.push(out.clone());
+        run.discrete.push(d.to_vec());
         Ok(match until {
             Some((k, Compare::Above, v)) => out[k] > v,
             Some((k, Compare::Below, v)) => out[k] < v,
