@@ -21,11 +21,13 @@ pub struct Options {
     pub h_after_event: f64,
     /// Zero crossings are located to this time resolution, s.
     pub event_time_tolerance: f64,
+    /// Crossings within this time after the first one are handled at one event, s.
+    pub event_merge_window: f64,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { rtol: 1e-5, atol: 1e-6, h_initial: 1e-4, h_max: f64::INFINITY, h_after_event: 1e-3, event_time_tolerance: 1e-4 }
+        Options { rtol: 1e-5, atol: 1e-6, h_initial: 1e-4, h_max: f64::INFINITY, h_after_event: 1e-3, event_time_tolerance: 1e-4, event_merge_window: 2e-3 }
     }
 }
 
@@ -221,7 +223,10 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                         ghi *= 0.5;
                     }
                 }
-                theta_end = hi;
+                // Merge the crossings that follow within the window into one event: the first
+                // decision is taken at most `event_merge_window` late, and fifty cars switching
+                // a few milliseconds apart cost one restart instead of fifty.
+                theta_end = (hi + opts.event_merge_window / h_used).min(1.0);
                 event = true;
             }
         }
