@@ -183,3 +183,32 @@ scenarios:
     assert_eq!(d[k_critical], 1.0);
     assert_eq!(d[k_command], 120.0);
 }
+
+/// The trainline delivers the command after its latency: with 0.5 s the cylinder stays released
+/// until 1.5 s for a command at 1 s, and then applies.
+#[test]
+fn trainline_latency_delays_the_application() {
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    let text = std::fs::read_to_string(model("ecp_single_car.yaml"))
+        .unwrap()
+        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()))
+        .replace("trainline: {kind: trainline}", "trainline: {kind: trainline, latency: \"0.5 s\"}");
+    assert!(text.contains("latency"), "the model's trainline line changed; update this test");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("late.yaml");
+    std::fs::write(&path, text).unwrap();
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
+    sc.duration_s = 4.0;
+    sc.commands.retain(|c| c.at_s < 4.0);
+    let command_at = sc.commands[0].at_s;
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
+    for (k, &t) in run.times.iter().enumerate() {
+        if t < command_at + 0.5 - 1e-9 {
+            assert!(pa_to_psig(p[k]) < 0.05, "t = {t}: applied before the command arrived ({:.3} psig)", pa_to_psig(p[k]));
+        }
+    }
+    let k = run.times.iter().position(|&t| t >= command_at + 1.5).unwrap();
+    assert!(pa_to_psig(p[k]) > 5.0, "not applied 1 s after delivery: {:.3} psig", pa_to_psig(p[k]));
+}

@@ -121,7 +121,7 @@ impl Component for Trainline {
             io.set_discrete(0, input);
             return;
         }
-        let (delivered, pending, due) = (io.discrete(0), io.discrete(1), io.discrete(2));
+        let (pending, due) = (io.discrete(1), io.discrete(2));
         if due.is_finite() && t >= due - 1e-12 {
             io.set_discrete(0, pending);
             io.set_discrete(2, NONE_PENDING);
@@ -131,6 +131,5 @@ impl Component for Trainline {
             io.set_discrete(1, input);
             io.set_discrete(2, t + self.latency);
         }
-        let _ = delivered;
     }
 }
