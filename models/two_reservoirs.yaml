@@ -10,5 +10,5 @@ connections:
   - [restriction.b, tank_b.port]
 scenarios:
   default:
-    duration: "60 s"
+    duration: "120 s"
     sample: "0.1 s"

@@ -41,16 +41,16 @@ fn run_writes_timeseries_and_summary() {
     let out = consist(&["run", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&out.stderr));
 
-    // timeseries.csv: header `t,...`, a row per 0.1 s sample over 60 s
+    // timeseries.csv: header `t,...`, a row per 0.1 s sample over 120 s
     let csv = std::fs::read_to_string(out_dir.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[0], "t");
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect()).collect();
     assert!(rows.iter().all(|r| r.len() == header.len()));
-    assert_eq!(rows.len(), 601, "samples at 0, 0.1, ..., 60 s");
+    assert_eq!(rows.len(), 1201, "samples at 0, 0.1, ..., 120 s");
     assert_eq!(rows[0][0], 0.0);
-    assert!((rows.last().unwrap()[0] - 60.0).abs() < 1e-9);
+    assert!((rows.last().unwrap()[0] - 120.0).abs() < 1e-9);
     assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "time increases");
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
     let (ia, ib) = (col("tank_a.p"), col("tank_b.p"));
@@ -61,7 +61,7 @@ fn run_writes_timeseries_and_summary() {
     for key in ["t_end_s", "steps", "wall_time_s", "n_states"] {
         assert!(summary.get(key).is_some_and(|v| v.is_number()), "summary.json lacks numeric `{key}`: {summary}");
     }
-    assert!((summary["t_end_s"].as_f64().unwrap() - 60.0).abs() < 1e-9);
+    assert!((summary["t_end_s"].as_f64().unwrap() - 120.0).abs() < 1e-9);
     assert_eq!(summary["n_states"].as_u64(), Some(2));
     assert!(summary["steps"].as_u64().unwrap() > 0);
 
@@ -71,7 +71,8 @@ fn run_writes_timeseries_and_summary() {
     for (name, v) in [("tank_a.p", last[ia]), ("tank_b.p", last[ib]), ("tank_a.p", summary["final_outputs"]["tank_a.p"].as_f64().unwrap()), ("tank_b.p", summary["final_outputs"]["tank_b.p"].as_f64().unwrap())] {
         let e = (v - p_eq).abs() / p_eq;
         println!("{name}: {v:.2} Pa vs {p_eq:.2} Pa, relative error {e:.2e}");
-        assert!(e < 1e-3, "{name} = {v}, equalisation {p_eq}");
+        // Equalised by 120 s: the remaining difference is the integrator's tolerance.
+        assert!(e < 1e-5, "{name} = {v}, equalisation {p_eq}");
     }
     // and the CSV's last row is the summary's final state
     assert!((last[ia] - summary["final_outputs"]["tank_a.p"].as_f64().unwrap()).abs() < 1e-6 * p_eq);
