@@ -10,7 +10,7 @@ fn model(name: &str) -> std::path::PathBuf {
 fn two_reservoirs(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("two_reservoirs.yaml")).unwrap();
     let sc = flat.scenarios[0].clone();
-    c.bench_function("two_reservoirs_60s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap()));
+    c.bench_function("two_reservoirs_120s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap()));
 }
 
 fn ecp_single_car(c: &mut Criterion) {
