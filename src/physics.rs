@@ -13,9 +13,11 @@ pub const RT: f64 = GAS_CONSTANT * TEMPERATURE_K;
 /// Discharge coefficient of eq. A3.
 pub const DISCHARGE_COEFFICIENT: f64 = 0.6;
 /// Regularisation of the orifice law near r = 1, as a fraction of the mean pressure squared.
-/// With 1e-5 the flow differs from A3 by less than 1e-5 relative wherever |r - 1| > 1e-3
-/// (tested in `tests/orifice.rs`), and the conductance at r = 1 is finite.
-pub const ORIFICE_REGULARISATION: f64 = 1e-5;
+/// The relative deviation from A3 is about ε² (1 + r)² / (64 (r - 1)²): with ε = 1e-4 it is below
+/// 6.3e-4 wherever |r - 1| > 1e-3 (the requirement is 1e-3; tested in `tests/orifice.rs`), and
+/// the conductance at r = 1 is finite. A smaller ε is closer to A3 but stiffer near equalised
+/// volumes: at 1e-5 the S-4200 suite needs about 60 % more Jacobians, for the same figures.
+pub const ORIFICE_REGULARISATION: f64 = 1e-4;
 /// Floor on a pressure seen by a flow law, Pa: Newton iterates may overshoot below vacuum.
 pub const PRESSURE_FLOOR_PA: f64 = 1.0;
 
