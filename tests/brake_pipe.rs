@@ -440,3 +440,34 @@ fn invalid_parameters_are_named() {
     let e = load("length: \"100 m\", elements: 10, diameter: 0");
     assert!(e.contains("`diameter`"), "{e}");
 }
+
+/// The rough-pipe option: Haaland's explicit factor against Colebrook-White solved by fixed-point
+/// iteration here (White, Fluid Mechanics, eq. 6.48), within Haaland's stated 2 %, and
+/// continuous at the ends of the transition.
+#[test]
+fn haaland_matches_colebrook_white() {
+    use consist::components::brake_pipe::haaland_friction_factor;
+    let colebrook = |re: f64, rr: f64| {
+        let mut x: f64 = 7.0; // 1/sqrt(f)
+        for _ in 0..100 {
+            x = -2.0 * (rr / 3.7 + 2.51 * x / re).log10();
+        }
+        1.0 / (x * x)
+    };
+    let mut worst: f64 = 0.0;
+    for rr in [1e-5, 1.386e-3, 1e-2] {
+        for re in [5e3, 1e4, 3e4, 1e5, 3e5, 1e6] {
+            let (h, c) = (haaland_friction_factor(re, rr), colebrook(re, rr));
+            worst = worst.max((h / c - 1.0).abs());
+        }
+    }
+    println!("Haaland vs Colebrook: worst relative difference {worst:.3e}");
+    assert!(worst < 0.02, "{worst}");
+    // Commercial steel in this pipe (0.045 mm / 32.46 mm) at Re 1e5: the Moody chart's ~0.023.
+    let f = haaland_friction_factor(1e5, 0.045 / 32.46);
+    assert!((f - 0.0232).abs() < 0.0005, "{f}");
+    for re in [2000.0, 4000.0] {
+        let (lo, hi) = (haaland_friction_factor(re * (1.0 - 1e-9), 1e-3), haaland_friction_factor(re * (1.0 + 1e-9), 1e-3));
+        assert!((lo / hi - 1.0).abs() < 1e-6, "jump at Re {re}: {lo} vs {hi}");
+    }
+}

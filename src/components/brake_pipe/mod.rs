@@ -99,6 +99,24 @@ pub fn darcy_friction_factor(re: f64) -> f64 {
     }
 }
 
+/// Darcy friction factor of a pipe of relative roughness `rel_roughness` = ε/D: laminar 64/Re up to
+/// Re 2000, Colebrook-White in Haaland's explicit form (Haaland 1983; White, Fluid Mechanics,
+/// eq. 6.49, within 2 % of Colebrook) from 4000, and linear in Re between (transition).
+pub fn haaland_friction_factor(re: f64, rel_roughness: f64) -> f64 {
+    let turbulent = |re: f64| {
+        let inv_sqrt = -1.8 * ((rel_roughness / 3.7).powf(1.11) + 6.9 / re).log10();
+        1.0 / (inv_sqrt * inv_sqrt)
+    };
+    if re <= 2000.0 {
+        64.0 / re
+    } else if re < 4000.0 {
+        let (a, b) = (64.0 / 2000.0, turbulent(4000.0));
+        a + (b - a) * (re - 2000.0) / 2000.0
+    } else {
+        turbulent(re)
+    }
+}
+
 pub const BRAKE_PIPE: Kind = Kind {
     name: "brake_pipe",
     doc: "Brake pipe: 1D isothermal gas dynamics in p and q = p u by linear finite elements (thesis eq. 7-11), \
@@ -127,6 +145,13 @@ pub const BRAKE_PIPE: Kind = Kind {
             Dim::NONE,
             1.0,
             "multiplier on the wall friction factor: 1 is the model, 0 the frictionless limit (verification)",
+        ),
+        param_or(
+            "roughness",
+            Dim::LENGTH,
+            0.0,
+            "wall roughness ε: 0 uses the TPS correlation (REFERENCES.md); > 0 uses Colebrook-White (Haaland), \
+             e.g. 0.045 mm for commercial steel (White, Fluid Mechanics, Table 6.1)",
         ),
         param_or(
             "smoothing",
@@ -168,6 +193,7 @@ fn build_pipe(p: &Params) -> Result<Box<dyn Component>, String> {
     let diameter = p.positive("diameter")?;
     let viscosity = p.positive("viscosity")?;
     let friction = p.non_negative("friction")?;
+    let roughness = p.non_negative("roughness")?;
     let p0 = p.positive("p0")?;
     let n_taps = p.count("taps")?;
     let first = p.non_negative("first_tap")?;
@@ -206,6 +232,7 @@ fn build_pipe(p: &Params) -> Result<Box<dyn Component>, String> {
         diameter,
         viscosity,
         friction,
+        rel_roughness: roughness / diameter,
         p0,
         leak_area,
         taps,
@@ -224,6 +251,8 @@ pub struct BrakePipe {
     diameter: f64,
     viscosity: f64,
     friction: f64,
+    /// ε/D; 0 selects the TPS correlation.
+    rel_roughness: f64,
     p0: f64,
     leak_area: f64,
     /// Per tap: element index and local coordinate ξ in [0, 1].
@@ -263,6 +292,8 @@ impl BrakePipe {
         // by Re, so it is exact and smooth through q = 0.
         let fqq = if re <= 2000.0 {
             64.0 * RT * self.viscosity / self.diameter * q
+        } else if self.rel_roughness > 0.0 {
+            haaland_friction_factor(re, self.rel_roughness) * q * q.abs()
         } else {
             darcy_friction_factor(re) * q * q.abs()
         };
