@@ -68,8 +68,16 @@ impl Source {
         let value: Value = serde_yaml::from_str(&text).map_err(|e| {
             let loc = e.location();
             let msg = e.to_string();
-            // serde_yaml appends " at line L column C"; we print the location ourselves.
-            let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+            // serde_yaml writes "what at line L column C[, while parsing X at line L2 column C2]".
+            // We print the first location ourselves and keep the context, which often points at
+            // the real culprit (an unclosed bracket lines earlier).
+            let msg = match msg.split_once(" at line ") {
+                Some((what, rest)) => match rest.split_once(", while ") {
+                    Some((_, context)) => format!("{what}, while {context}"),
+                    None => what.to_string(),
+                },
+                None => msg.clone(),
+            };
             Error::Input {
                 loc: Location {
                     file: path.to_path_buf(),
