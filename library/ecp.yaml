@@ -83,12 +83,14 @@ parts:
       cylinder, the four-valve manifold, the CCD and the charging valves from the brake pipe.
       Ports: `brake_pipe` (the car's branch pipe), `tbc` (the trainline's brake command),
       `beacon` (end-of-train beacons), `critical_loss` (network broadcast, in), `beacon_lost` (out).
+    parameters:
+      ecp_mode: {dim: none, value: 1, source: "thesis section 2.3: 1 enabled (cut-out valve energised), 0 cut out"}
     components:
       auxiliary_reservoir: {kind: auxiliary_reservoir}
       emergency_reservoir: {kind: emergency_reservoir}
       brake_cylinder: {kind: freight_brake_cylinder}
       atmosphere: {kind: atmosphere}
-      ccd: {kind: ecp_car_control_device}
+      ccd: {kind: ecp_car_control_device, ecp_mode: $ecp_mode}
       cutout: {kind: ecp_cutout_valve}
       vent: {kind: ecp_manifold_valve}
       application: {kind: ecp_manifold_valve}

@@ -1,7 +1,18 @@
 // The command-line interface. Kept thin: every command is load -> compile -> simulate -> output.
 use clap::{Parser, Subcommand};
 use consist::{output, solver, Error};
+use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// println! that ends the program quietly when stdout is closed (`consist check m.yaml | head`)
+/// instead of panicking on the broken pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    };
+}
 
 #[derive(Parser)]
 #[command(name = "consist", version, about = "Freight-train brake and longitudinal dynamics")]
@@ -75,22 +86,22 @@ fn check(path: &Path) -> Result<(), Error> {
             }
         }
     }
-    println!("model `{}`: {} components, {} nets, {} connected sub-systems", sys.name, flat.instances.len(), sys.nets.len(), sys.n_components_graph);
-    println!("states: {}", sys.n_states());
+    out!("model `{}`: {} components, {} nets, {} connected sub-systems", sys.name, flat.instances.len(), sys.nets.len(), sys.n_components_graph);
+    out!("states: {}", sys.n_states());
     for (k, n) in sys.state_names.iter().enumerate() {
-        println!("  y[{k}] {n}");
+        out!("  y[{k}] {n}");
     }
-    println!("algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)", sys.n_algebraic(), sys.z_blocks.len());
+    out!("algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)", sys.n_algebraic(), sys.z_blocks.len());
     for (k, &net) in sys.z_net.iter().enumerate() {
-        println!("  z[{k}] {}", sys.nets[net].name);
+        out!("  z[{k}] {}", sys.nets[net].name);
     }
-    println!("discrete states: {}", sys.discrete_names.len());
+    out!("discrete states: {}", sys.discrete_names.len());
     for n in &sys.discrete_names {
-        println!("  {n}");
+        out!("  {n}");
     }
-    println!("outputs: {}", sys.output_names.len());
-    println!("jacobian: {} x {}, {} non-zeros, {} colours", sys.n_states(), sys.n_states(), sys.jacobian_nonzeros(), sys.colours.len());
-    println!("scenarios: {}", flat.scenarios.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "));
+    out!("outputs: {}", sys.output_names.len());
+    out!("jacobian: {} x {}, {} non-zeros, {} colours", sys.n_states(), sys.n_states(), sys.jacobian_nonzeros(), sys.colours.len());
+    out!("scenarios: {}", flat.scenarios.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "));
     Ok(())
 }
 
@@ -123,7 +134,7 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
     output::write_timeseries(out, &sys, &run)?;
     output::write_summary(out, &sys, &run, &sc.name)?;
     output::plot_pressures(out, &sys, &run)?;
-    println!(
+    out!(
         "{}: scenario `{}` to t = {:.3} s in {} steps, {:.3} s wall ({:.0}x real time); wrote {}",
         sys.name,
         sc.name,
@@ -155,11 +166,11 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(),
     // Outputs both models have, final values side by side.
     let common: Vec<&String> = sa.output_names.iter().filter(|n| sb.output_index(n).is_some()).collect();
     let mut rows = Vec::new();
-    println!("{:<48} {:>16} {:>16}", "output (final value)", sa.name, sb.name);
+    out!("{:<48} {:>16} {:>16}", "output (final value)", sa.name, sb.name);
     for n in &common {
         let va = ra.outputs.last().map(|o| o[sa.output_index(n).unwrap()]).unwrap_or(f64::NAN);
         let vb = rb.outputs.last().map(|o| o[sb.output_index(n).unwrap()]).unwrap_or(f64::NAN);
-        println!("{:<48} {:>16.6e} {:>16.6e}", n, va, vb);
+        out!("{:<48} {:>16.6e} {:>16.6e}", n, va, vb);
         rows.push(serde_json::json!({"output": n, "a": va, "b": vb}));
     }
     let doc = serde_json::json!({
@@ -187,7 +198,7 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(),
     if !series.is_empty() {
         output::plot(&out.join("compare_pressures.svg"), &format!("{} vs {}", sa.name, sb.name), "pressure [psig]", &ra.times, &series)?;
     }
-    println!("wrote {}/compare.json, {0}/compare_pressures.svg, {0}/a/, {0}/b/", out.display());
+    out!("wrote {}/compare.json, {0}/compare_pressures.svg, {0}/a/, {0}/b/", out.display());
     Ok(())
 }
 
@@ -208,8 +219,10 @@ fn s4200(path: &Path, out: &Path) -> Result<(), Error> {
     })?;
     bar.finish_and_clear();
     consist::s4200::write_report(out, &sys, &results)?;
-    print!("{}", consist::s4200::table(&results));
-    println!("wrote {}/s4200.json and s4200_*.svg", out.display());
+    if write!(std::io::stdout(), "{}", consist::s4200::table(&results)).is_err() {
+        std::process::exit(0);
+    }
+    out!("wrote {}/s4200.json and s4200_*.svg", out.display());
     if results.iter().all(|(r, _)| r.pass) {
         Ok(())
     } else {
