@@ -212,3 +212,28 @@ fn trainline_latency_delays_the_application() {
     let k = run.times.iter().position(|&t| t >= command_at + 1.5).unwrap();
     assert!(pa_to_psig(p[k]) > 5.0, "not applied 1 s after delivery: {:.3} psig", pa_to_psig(p[k]));
 }
+
+/// A cut-out car (`ecp_mode: 0`) ignores the trainline: its cylinder stays released and its
+/// auxiliary reservoir keeps its air, while the command goes to 100 %.
+#[test]
+fn cut_out_car_does_not_brake() {
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    let text = std::fs::read_to_string(model("ecp_single_car.yaml"))
+        .unwrap()
+        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()))
+        .replace("car: {kind: ecp_car}", "car: {kind: ecp_car, ecp_mode: 0}");
+    assert!(text.contains("ecp_mode: 0"), "the model's car line changed; update this test");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cutout.yaml");
+    std::fs::write(&path, text).unwrap();
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
+    sc.duration_s = 40.0;
+    sc.commands.retain(|c| c.at_s < 40.0);
+    assert!(sc.commands.iter().any(|c| c.value >= 100.0));
+    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
+    let aux = run.output(&sys, "car.auxiliary_reservoir.p").unwrap();
+    assert!(p.iter().all(|v| pa_to_psig(*v) < 0.01), "cut-out car braked: max {:.3} psig", p.iter().map(|v| pa_to_psig(*v)).fold(f64::MIN, f64::max));
+    assert!(aux.iter().all(|v| (pa_to_psig(*v) - 90.0).abs() < 0.01), "auxiliary reservoir moved");
+}
