@@ -168,8 +168,8 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(),
     let mut rows = Vec::new();
     out!("{:<48} {:>16} {:>16}", "output (final value)", sa.name, sb.name);
     for n in &common {
-        let va = ra.outputs.last().map(|o| o[sa.output_index(n).unwrap()]).unwrap_or(f64::NAN);
-        let vb = rb.outputs.last().map(|o| o[sb.output_index(n).unwrap()]).unwrap_or(f64::NAN);
+        let va = ra.output(&sa, n).and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
+        let vb = rb.output(&sb, n).and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
         out!("{:<48} {:>16.6e} {:>16.6e}", n, va, vb);
         rows.push(serde_json::json!({"output": n, "a": va, "b": vb}));
     }
@@ -190,9 +190,9 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(),
     };
     let mut series = Vec::new();
     for n in common.iter().filter(|n| sa.output_units[sa.output_index(n).unwrap()] == "Pa").take(4) {
-        let (ka, kb) = (sa.output_index(n).unwrap(), sb.output_index(n).unwrap());
-        let vb: Vec<f64> = rb.outputs.iter().map(|o| consist::units::pa_to_psig(o[kb])).collect();
-        series.push((format!("{}: {n}", sa.name), ra.outputs.iter().map(|o| consist::units::pa_to_psig(o[ka])).collect()));
+        let (Some(va), Some(vb)) = (ra.output(&sa, n), rb.output(&sb, n)) else { continue };
+        let vb: Vec<f64> = vb.into_iter().map(consist::units::pa_to_psig).collect();
+        series.push((format!("{}: {n}", sa.name), va.into_iter().map(consist::units::pa_to_psig).collect()));
         series.push((format!("{}: {n}", sb.name), ra.times.iter().map(|&t| interp(t, &rb.times, &vb)).collect()));
     }
     if !series.is_empty() {

@@ -13,20 +13,28 @@ pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
     let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
     let mut w = std::io::BufWriter::new(f);
     let mut header = vec!["t".to_string()];
-    header.extend(sys.state_names.iter().cloned());
-    header.extend(sys.output_names.iter().cloned());
-    header.extend(sys.discrete_names.iter().cloned());
+    let with_states = !run.states.is_empty();
+    if with_states {
+        header.extend(sys.state_names.iter().cloned());
+    }
+    header.extend(run.output_columns.iter().map(|&k| sys.output_names[k].clone()));
+    if with_states {
+        header.extend(sys.discrete_names.iter().cloned());
+    }
     let io = |e: std::io::Error| Error::io(&path, e);
     writeln!(w, "{}", header.join(",")).map_err(io)?;
     for (k, t) in run.times.iter().enumerate() {
         let mut line = format!("{t}");
-        for v in run.states[k].iter().chain(&run.outputs[k]) {
+        let states: &[f64] = if with_states { &run.states[k] } else { &[] };
+        for v in states.iter().chain(&run.outputs[k]) {
             line.push(',');
             line.push_str(&format!("{v:.9e}"));
         }
-        for v in &run.discrete[k] {
-            line.push(',');
-            line.push_str(&format!("{v}"));
+        if with_states {
+            for v in &run.discrete[k] {
+                line.push(',');
+                line.push_str(&format!("{v}"));
+            }
         }
         writeln!(w, "{line}").map_err(io)?;
     }
@@ -36,7 +44,7 @@ pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
 pub fn summary_json(sys: &System, run: &Run, scenario: &str) -> serde_json::Value {
     let last = run.outputs.last().cloned().unwrap_or_default();
     let finals: serde_json::Map<String, serde_json::Value> =
-        sys.output_names.iter().zip(&last).map(|(n, v)| (n.clone(), serde_json::json!(v))).collect();
+        run.output_columns.iter().zip(&last).map(|(&k, v)| (sys.output_names[k].clone(), serde_json::json!(v))).collect();
     serde_json::json!({
         "model": sys.name,
         "scenario": scenario,
@@ -114,9 +122,9 @@ pub fn plot_with_references(path: &Path, title: &str, y_label: &str, t: &[f64], 
 /// Default plot of a run: every pressure output in psig.
 pub fn plot_pressures(dir: &Path, sys: &System, run: &Run) -> Result<()> {
     let mut series = Vec::new();
-    for (k, name) in sys.output_names.iter().enumerate() {
+    for (c, &k) in run.output_columns.iter().enumerate() {
         if sys.output_units[k] == "Pa" && series.len() < 12 {
-            series.push((name.clone(), run.outputs.iter().map(|o| crate::units::pa_to_psig(o[k])).collect()));
+            series.push((sys.output_names[k].clone(), run.outputs.iter().map(|o| crate::units::pa_to_psig(o[c])).collect()));
         }
     }
     if series.is_empty() {

@@ -43,6 +43,21 @@ pub fn find_cars(sys: &System) -> Vec<CarOutputs> {
         .collect()
 }
 
+/// The cars with their output indices mapped to the columns `run` recorded.
+pub fn recorded_cars(sys: &System, run: &Run) -> Vec<CarOutputs> {
+    find_cars(sys)
+        .into_iter()
+        .filter_map(|c| {
+            Some(CarOutputs {
+                name: c.name,
+                cylinder: run.column(c.cylinder)?,
+                auxiliary: run.column(c.auxiliary)?,
+                emergency: c.emergency.and_then(|k| run.column(k)),
+            })
+        })
+        .collect()
+}
+
 /// One test's outcome.
 #[derive(Debug, Clone)]
 pub struct TestResult {
@@ -249,6 +264,9 @@ pub fn run_suite(flat: &FlatModel, sys: &System, progress: &mut dyn FnMut(&str, 
     let target = heu_command(sys)?;
     let src = flat.source.clone().ok_or_else(|| Error::Usage("model has no source".into()))?;
     let origin = Origin { src, path: Default::default() };
+    // Record only what the figures and plots read: every car's three pressures.
+    let columns: Vec<usize> = cars.iter().flat_map(|c| [c.cylinder, c.auxiliary].into_iter().chain(c.emergency)).collect();
+    let opts = solver::Options { record: solver::Recording::Outputs(columns), ..Default::default() };
     let mut out = Vec::new();
     for (name, duration, plan) in test_plans() {
         let sc = Scenario {
@@ -259,8 +277,9 @@ pub fn run_suite(flat: &FlatModel, sys: &System, progress: &mut dyn FnMut(&str, 
             commands: plan.iter().map(|&(t, v)| Command { at_s: t, target: target.clone(), value: v, origin: origin.clone() }).collect(),
             origin: None,
         };
-        let run = solver::simulate(sys, &sc, &solver::Options::default(), &mut |t| progress(name, t))?;
-        out.push((evaluate(name, &run, &cars, &plan), run));
+        let run = solver::simulate(sys, &sc, &opts, &mut |t| progress(name, t))?;
+        let recorded = recorded_cars(sys, &run);
+        out.push((evaluate(name, &run, &recorded, &plan), run));
     }
     Ok(out)
 }
@@ -284,9 +303,9 @@ pub fn write_report(dir: &Path, sys: &System, results: &[(TestResult, Run)]) -> 
     let doc = json!({"model": sys.name, "tests": tests});
     let path = dir.join("s4200.json");
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).map_err(|e| Error::io(&path, e))?;
-    let cars = find_cars(sys);
-    let (first, last) = (&cars[0], &cars[cars.len() - 1]);
     for (r, run) in results {
+        let cars = recorded_cars(sys, run);
+        let (first, last) = (&cars[0], &cars[cars.len() - 1]);
         let psig = |k: usize| run.outputs.iter().map(|o| pa_to_psig(o[k])).collect::<Vec<_>>();
         let mut series = vec![
             (format!("{} brake cylinder", first.name), psig(first.cylinder)),

@@ -1,7 +1,7 @@
 //! The S-4200 suite on the 50-car rack, asserted on the measured figures against the S-4200
 //! requirements (SPEC section 4), and the repeated application against the mass balance.
 
-use consist::s4200::{find_cars, run_suite, TestResult};
+use consist::s4200::{find_cars, recorded_cars, run_suite, TestResult};
 use consist::units::{pa_to_psig, psig_to_pa, ATMOSPHERE_PA};
 use std::path::Path;
 
@@ -48,7 +48,7 @@ fn s4200_figures_on_the_50_car_rack() {
     let (v_dead, v_swept) = (4839.3e-6, 10296e-6);
     let t2 = consist::s4200::test_plans().into_iter().find(|p| p.0 == "repeated_full_service").unwrap().2[2].0;
     let k2 = run.times.iter().position(|&t| t >= t2 - 1e-9).unwrap();
-    for car in find_cars(&sys) {
+    for car in recorded_cars(&sys, run) {
         let p_aux = run.outputs[k2][car.auxiliary];
         let p_cyl = run.outputs[k2][car.cylinder];
         assert!(pa_to_psig(p_cyl) < 1.0, "{} not released before the second application", car.name);

@@ -23,19 +23,45 @@ pub struct Options {
     pub event_time_tolerance: f64,
     /// Crossings within this time after the first one are handled at one event, s.
     pub event_merge_window: f64,
+    /// What each sample keeps.
+    pub record: Recording,
+}
+
+/// What a run keeps at each sample.
+#[derive(Clone, Debug, Default)]
+pub enum Recording {
+    /// Every state, output and discrete state.
+    #[default]
+    All,
+    /// Only these outputs (indices into `System::output_names`), no states or discrete states:
+    /// long runs of large models keep their memory small.
+    Outputs(Vec<usize>),
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { rtol: 1e-5, atol: 1e-6, h_initial: 1e-4, h_max: f64::INFINITY, h_after_event: 1e-3, event_time_tolerance: 1e-4, event_merge_window: 2e-3 }
+        Options {
+            rtol: 1e-5,
+            atol: 1e-6,
+            h_initial: 1e-4,
+            h_max: f64::INFINITY,
+            h_after_event: 1e-3,
+            event_time_tolerance: 1e-4,
+            event_merge_window: 2e-3,
+            record: Recording::All,
+        }
     }
 }
 
 /// Samples of a run: at t = 0, every `sample_s`, and at the end.
 pub struct Run {
     pub times: Vec<f64>,
+    /// States at each sample (empty unless `Recording::All`).
     pub states: Vec<Vec<f64>>,
+    /// Recorded outputs at each sample, in the order of `output_columns`.
     pub outputs: Vec<Vec<f64>>,
+    /// The `System` output index of each recorded output column.
+    pub output_columns: Vec<usize>,
     /// Discrete states (solenoid commands, controller modes, the brake command) at each sample.
     pub discrete: Vec<Vec<f64>>,
     pub stats: Stats,
@@ -45,9 +71,16 @@ pub struct Run {
 }
 
 impl Run {
+    /// The column of system output `k` in `outputs`, if it was recorded.
+    pub fn column(&self, k: usize) -> Option<usize> {
+        match self.output_columns.get(k) {
+            Some(&c) if c == k => Some(k), // everything recorded: the identity
+            _ => self.output_columns.iter().position(|&c| c == k),
+        }
+    }
     pub fn output(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
-        let k = sys.output_index(name)?;
-        Some(self.outputs.iter().map(|o| o[k]).collect())
+        let c = self.column(sys.output_index(name)?)?;
+        Some(self.outputs.iter().map(|o| o[c]).collect())
     }
     pub fn state(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
         let k = sys.state_names.iter().position(|n| n == name)?;
@@ -127,15 +160,38 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
     apply_commands(t, &mut next_cmd, &mut d);
     sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
 
-    let mut run = Run { times: Vec::new(), states: Vec::new(), outputs: Vec::new(), discrete: Vec::new(), stats: Stats::default(), t_end: 0.0, stop_reason: "duration".into(), wall_time_s: 0.0 };
+    let (output_columns, everything) = match &opts.record {
+        Recording::All => ((0..sys.output_names.len()).collect::<Vec<_>>(), true),
+        Recording::Outputs(cols) => {
+            if let Some(&bad) = cols.iter().find(|&&k| k >= sys.output_names.len()) {
+                return Err(Error::Usage(format!("recording asks for output {bad}, the model has {}", sys.output_names.len())));
+            }
+            (cols.clone(), false)
+        }
+    };
+    let mut run = Run {
+        times: Vec::new(),
+        states: Vec::new(),
+        outputs: Vec::new(),
+        output_columns,
+        discrete: Vec::new(),
+        stats: Stats::default(),
+        t_end: 0.0,
+        stop_reason: "duration".into(),
+        wall_time_s: 0.0,
+    };
     let mut out = vec![0.0; sys.output_names.len()];
     // Record a sample; true when the stop condition holds.
     let mut record = |st: &mut Stepper, t: f64, y: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
         sys.outputs(&mut st.ws, t, y, d, &mut out).map_err(|e| eval_error(t, e))?;
         run.times.push(t);
-        run.states.push(y.to_vec());
-        run.outputs.push(out.clone());
-        run.discrete.push(d.to_vec());
+        if everything {
+            run.states.push(y.to_vec());
+            run.outputs.push(out.clone());
+            run.discrete.push(d.to_vec());
+        } else {
+            run.outputs.push(run.output_columns.iter().map(|&k| out[k]).collect());
+        }
         Ok(match until {
             Some((k, Compare::Above, v)) => out[k] > v,
             Some((k, Compare::Below, v)) => out[k] < v,
