@@ -76,6 +76,7 @@ fn check(path: &Path) -> Result<(), Error> {
     // Validate every scenario against the compiled system, as `run` would.
     for sc in &flat.scenarios {
         solver::resolve_commands(&sys, sc)?;
+        solver::resolve_recording(&sys, sc)?;
         if let Some(u) = &sc.until {
             if sys.output_index(&u.output).is_none() {
                 return Err(u.origin.error(format!(
@@ -129,7 +130,8 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
     let sc = pick_scenario(&flat, scenario)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let bar = progress_bar(sc.duration_s);
-    let run = solver::simulate(&sys, &sc, &solver::Options::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    let opts = solver::Options { record: solver::resolve_recording(&sys, &sc)?, ..Default::default() };
+    let run = solver::simulate(&sys, &sc, &opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
     output::write_timeseries(out, &sys, &run)?;
     output::write_summary(out, &sys, &run, &sc.name)?;
@@ -153,7 +155,8 @@ fn simulate_into(path: &Path, scenario: Option<&str>, dir: &Path) -> Result<(con
     let sc = pick_scenario(&flat, scenario)?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let bar = progress_bar(sc.duration_s);
-    let run = solver::simulate(&sys, &sc, &solver::Options::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    let opts = solver::Options { record: solver::resolve_recording(&sys, &sc)?, ..Default::default() };
+    let run = solver::simulate(&sys, &sc, &opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
     output::write_timeseries(dir, &sys, &run)?;
     output::write_summary(dir, &sys, &run, &sc.name)?;

@@ -275,6 +275,7 @@ pub fn run_suite(flat: &FlatModel, sys: &System, progress: &mut dyn FnMut(&str, 
             sample_s: SAMPLE_S,
             until: None,
             commands: plan.iter().map(|&(t, v)| Command { at_s: t, target: target.clone(), value: v, origin: origin.clone() }).collect(),
+            record: None,
             origin: None,
         };
         let run = solver::simulate(sys, &sc, &opts, &mut |t| progress(name, t))?;

@@ -250,3 +250,9 @@ scenarios:
     assert!(msg.contains("singular"), "expected the cause in {msg:?}");
     assert!(msg.contains("first.b"), "expected the junction `first.b` named in {msg:?}");
 }
+
+#[test]
+fn scenario_record_pattern_matching_nothing() {
+    let y = SCENARIO_BAD_TARGET.replace("    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n", "    record: [\"tank_*.p\", \"tank_c.*\"]\n");
+    expect_error("check", &y, 12, Some("scenarios.default.record[1]"), &["`tank_c.*` matches no output"]);
+}

@@ -106,3 +106,25 @@ fn compare_writes_both_runs_side_by_side() {
     assert!(tank_b["a"].as_f64().unwrap() < tank_b["b"].as_f64().unwrap());
     assert!(out.join("compare_pressures.svg").is_file() && out.join("a/timeseries.csv").is_file() && out.join("b/summary.json").is_file());
 }
+
+/// A scenario's `record:` list keeps only the outputs it names (`*` for any text).
+#[test]
+fn run_records_only_the_selected_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("models/two_reservoirs.yaml"))
+        .unwrap()
+        .replace("[pneumatic.yaml]", &format!("[\"{}\"]", root.join("library/pneumatic.yaml").display()))
+        .replace("    sample: \"0.1 s\"", "    sample: \"0.1 s\"\n    record: [\"tank_*.p\"]");
+    assert!(text.contains("record:"));
+    let model = dir.path().join("rec.yaml");
+    std::fs::write(&model, text).unwrap();
+    let out = dir.path().join("o");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_consist"))
+        .args(["run", model.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "t,tank_a.p,tank_b.p");
+}

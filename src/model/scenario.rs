@@ -37,20 +37,22 @@ pub struct Scenario {
     pub sample_s: f64,
     pub until: Option<StopCondition>,
     pub commands: Vec<Command>,
+    /// Output names to record (`*` matches any text); `None` records everything.
+    pub record: Option<Vec<(String, Origin)>>,
     pub origin: Option<Origin>,
 }
 
 impl Scenario {
     /// A plain run of `duration_s` with no commands.
     pub fn plain(name: &str, duration_s: f64, sample_s: f64) -> Self {
-        Scenario { name: name.into(), duration_s, sample_s, until: None, commands: Vec::new(), origin: None }
+        Scenario { name: name.into(), duration_s, sample_s, until: None, commands: Vec::new(), record: None, origin: None }
     }
 }
 
 pub fn parse_scenarios(node: &Node) -> Result<Vec<Scenario>> {
     let mut out = Vec::new();
     for (name, s) in node.entries()? {
-        s.only_keys(&["doc", "duration", "sample", "until", "events"])?;
+        s.only_keys(&["doc", "duration", "sample", "until", "events", "record"])?;
         let dn = s.require("duration")?;
         let duration_s = parse_for(&dn.scalar_text()?, Dim::TIME).map_err(|e| dn.error(e))?;
         if !(duration_s > 0.0) {
@@ -83,7 +85,11 @@ pub fn parse_scenarios(node: &Node) -> Result<Vec<Scenario>> {
             }
         }
         commands.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
-        out.push(Scenario { name, duration_s, sample_s, until, commands, origin: Some(Origin::of(&s)) });
+        let record = match s.get("record") {
+            Some(r) => Some(r.items()?.iter().map(|i| Ok((i.str()?.to_string(), Origin::of(i)))).collect::<Result<Vec<_>>>()?),
+            None => None,
+        };
+        out.push(Scenario { name, duration_s, sample_s, until, commands, record, origin: Some(Origin::of(&s)) });
     }
     Ok(out)
 }
@@ -97,4 +103,39 @@ fn parse_until(u: &Node) -> Result<StopCondition> {
     let rhs = rhs.trim_start_matches('=');
     let value = parse_quantity(rhs).map_err(|e| u.error(e))?.si;
     Ok(StopCondition { output: lhs.trim().to_string(), compare, value, origin: Origin::of(u) })
+}
+
+/// Whether `name` matches `pattern`, where `*` stands for any text (`car[*].brake_cylinder.p`).
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if !name.starts_with(first) || !name[first.len()..].ends_with(last) || name.len() < first.len() + last.len() {
+        return false;
+    }
+    let mut rest = &name[first.len()..name.len() - last.len()];
+    for mid in &parts[1..parts.len() - 1] {
+        match rest.find(mid) {
+            Some(k) => rest = &rest[k + mid.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::glob_match;
+    #[test]
+    fn globs() {
+        assert!(glob_match("car[*].brake_cylinder.p", "car[12].brake_cylinder.p"));
+        assert!(!glob_match("car[*].brake_cylinder.p", "car[12].auxiliary_reservoir.p"));
+        assert!(glob_match("*", "x"));
+        assert!(glob_match("a*b*c", "axxbyyc"));
+        assert!(!glob_match("a*b*c", "axxcyyb"));
+        assert!(glob_match("tank_a.p", "tank_a.p"));
+        assert!(!glob_match("ab*ba", "aba"));
+    }
 }

@@ -109,6 +109,27 @@ struct ResolvedCommand {
     value: f64,
 }
 
+/// The outputs a scenario's `record:` list selects, or `Recording::All` without one.
+pub fn resolve_recording(sys: &System, sc: &Scenario) -> Result<Recording> {
+    let Some(patterns) = &sc.record else { return Ok(Recording::All) };
+    let mut cols = Vec::new();
+    for (pattern, origin) in patterns {
+        let matched: Vec<usize> = (0..sys.output_names.len()).filter(|&k| crate::model::scenario::glob_match(pattern, &sys.output_names[k])).collect();
+        if matched.is_empty() {
+            return Err(origin.error(format!(
+                "`{pattern}` matches no output of this model{}",
+                crate::model::library::suggest(pattern, sys.output_names.iter().map(String::as_str))
+            )));
+        }
+        for k in matched {
+            if !cols.contains(&k) {
+                cols.push(k);
+            }
+        }
+    }
+    Ok(Recording::Outputs(cols))
+}
+
 pub fn resolve_commands(sys: &System, sc: &Scenario) -> Result<Vec<(f64, usize, f64)>> {
     let mut v = Vec::new();
     for c in &sc.commands {
