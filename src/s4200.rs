@@ -15,7 +15,8 @@ use std::path::Path;
 pub const FULL_SERVICE_PSIG: f64 = 64.0;
 pub const EMERGENCY_PSIG: f64 = 76.8;
 pub const TOLERANCE_PSI: f64 = 2.0;
-const SAMPLE_S: f64 = 0.02;
+/// Sample interval of the suite's runs; crossing times are interpolated between samples.
+const SAMPLE_S: f64 = 0.05;
 
 /// Output indices of one car.
 #[derive(Clone, Debug)]
@@ -80,18 +81,28 @@ impl Series<'_> {
     fn psig(&self, k: usize, i: usize) -> f64 {
         pa_to_psig(self.run.outputs[i][k])
     }
-    /// First time >= t0 after which `pred` holds at every sample up to t1 (None if never).
-    fn holds_from(&self, k: usize, t0: f64, t1: f64, pred: impl Fn(f64) -> bool) -> Option<f64> {
+    /// First time >= t0 after which `margin` (>= 0 when the requirement holds) stays >= 0 at
+    /// every sample up to t1, None if never. The start is interpolated linearly between the
+    /// last failing sample and the first holding one, so it does not depend on the sample rate.
+    fn holds_from(&self, k: usize, t0: f64, t1: f64, margin: impl Fn(f64) -> f64) -> Option<f64> {
         let mut start = None;
+        let mut prev: Option<(f64, f64)> = None; // (t, margin) of the previous sample in the window
         for (i, &t) in self.run.times.iter().enumerate() {
             if t < t0 - 1e-9 || t > t1 + 1e-9 {
                 continue;
             }
-            if pred(self.psig(k, i)) {
-                start.get_or_insert(t);
+            let m = margin(self.psig(k, i));
+            if m >= 0.0 {
+                if start.is_none() {
+                    start = Some(match prev {
+                        Some((tp, mp)) if mp < 0.0 => tp + (t - tp) * (-mp) / (m - mp),
+                        _ => t,
+                    });
+                }
             } else {
                 start = None;
             }
+            prev = Some((t, m));
         }
         start
     }
@@ -108,8 +119,8 @@ impl Series<'_> {
     }
 }
 
-fn worst_holds(s: &Series, cars: &[CarOutputs], t0: f64, t1: f64, pred: impl Fn(f64) -> bool + Copy) -> f64 {
-    cars.iter().map(|c| s.holds_from(c.cylinder, t0, t1, pred).map(|t| t - t0).unwrap_or(f64::INFINITY)).fold(0.0, f64::max)
+fn worst_holds(s: &Series, cars: &[CarOutputs], t0: f64, t1: f64, margin: impl Fn(f64) -> f64 + Copy) -> f64 {
+    cars.iter().map(|c| s.holds_from(c.cylinder, t0, t1, margin).map(|t| t - t0).unwrap_or(f64::INFINITY)).fold(0.0, f64::max)
 }
 
 /// The five test scenarios: (name, duration, commands (t, TBC %)).
@@ -159,7 +170,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
     let pass = match name {
         "full_service" => {
             let (ta, tr) = (plan[0].0, plan[1].0);
-            let buildup = worst_holds(&s, cars, ta, tr, |p| p >= FULL_SERVICE_PSIG - TOLERANCE_PSI);
+            let buildup = worst_holds(&s, cars, ta, tr, |p| p - (FULL_SERVICE_PSIG - TOLERANCE_PSI));
             // Held: from the end of the 10 s build-up allowance to the release command.
             let hold_err = cars
                 .iter()
@@ -168,7 +179,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
                     (FULL_SERVICE_PSIG - lo).max(hi - FULL_SERVICE_PSIG)
                 })
                 .fold(0.0, f64::max);
-            let release = worst_holds(&s, cars, tr, end, |p| p < 5.0);
+            let release = worst_holds(&s, cars, tr, end, |p| 5.0 - p);
             figures.insert("buildup_s".into(), f(buildup));
             figures.insert("hold_error_psi".into(), f(hold_err));
             figures.insert("held_s".into(), f(tr - ta - 10.0));
@@ -181,7 +192,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
         "minimum_service" => {
             let (ta, tr) = (plan[0].0, plan[1].0);
             let target = target_psig(plan[0].1);
-            let buildup = worst_holds(&s, cars, ta, tr, |p| (p - target).abs() <= TOLERANCE_PSI);
+            let buildup = worst_holds(&s, cars, ta, tr, |p| TOLERANCE_PSI - (p - target).abs());
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for c in cars {
                 let (l, h) = s.extremes(c.cylinder, ta + 10.0, tr);
@@ -197,7 +208,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
         }
         "emergency" => {
             let te = plan[1].0;
-            let buildup = worst_holds(&s, cars, te, end, |p| p >= EMERGENCY_PSIG - TOLERANCE_PSI);
+            let buildup = worst_holds(&s, cars, te, end, |p| p - (EMERGENCY_PSIG - TOLERANCE_PSI));
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for c in cars {
                 let (l, h) = s.extremes(c.cylinder, te + 10.0, end);

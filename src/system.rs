@@ -393,16 +393,29 @@ impl System {
 
     /// Outputs of every component at (t, y, d).
     pub fn outputs(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+        let all: Vec<usize> = (0..self.comps.len()).filter(|&c| self.n_outputs[c] > 0).collect();
+        self.outputs_of(ws, t, y, d, out, &all)
+    }
+
+    /// The components whose outputs include any of `outputs` (indices into `output_names`).
+    pub fn output_components(&self, outputs: &[usize]) -> Vec<usize> {
+        (0..self.comps.len())
+            .filter(|&c| {
+                let (a, n) = (self.output_offset[c], self.n_outputs[c]);
+                n > 0 && outputs.iter().any(|&k| k >= a && k < a + n)
+            })
+            .collect()
+    }
+
+    /// Outputs of the components `comps` at (t, y, d); the other entries of `out` are left as
+    /// they are.
+    pub fn outputs_of(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64], comps: &[usize]) -> Result<(), EvalError> {
         self.evaluate_potentials(ws, t, y, d)?;
         let mut dy = std::mem::take(&mut ws.dydt_scratch);
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
-        for (c, comp) in self.comps.iter().enumerate() {
-            let n = self.n_outputs[c];
-            if n == 0 {
-                continue;
-            }
-            let off = self.output_offset[c];
-            comp.eval_outputs(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut out[off..off + n]);
+        for &c in comps {
+            let (off, n) = (self.output_offset[c], self.n_outputs[c]);
+            self.comps[c].eval_outputs(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut out[off..off + n]);
         }
         ws.dydt_scratch = dy;
         Ok(())

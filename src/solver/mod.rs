@@ -202,9 +202,13 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         wall_time_s: 0.0,
     };
     let mut out = vec![0.0; sys.output_names.len()];
+    // Only the components whose outputs are recorded, or tested by `until`, are evaluated.
+    let mut wanted = run.output_columns.clone();
+    wanted.extend(until.map(|u| u.0));
+    let record_comps = sys.output_components(&wanted);
     // Record a sample; true when the stop condition holds.
     let mut record = |st: &mut Stepper, t: f64, y: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
-        sys.outputs(&mut st.ws, t, y, d, &mut out).map_err(|e| eval_error(t, e))?;
+        sys.outputs_of(&mut st.ws, t, y, d, &mut out, &record_comps).map_err(|e| eval_error(t, e))?;
         run.times.push(t);
         if everything {
             run.states.push(y.to_vec());
