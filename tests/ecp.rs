@@ -237,3 +237,40 @@ fn cut_out_car_does_not_brake() {
     assert!(p.iter().all(|v| pa_to_psig(*v) < 0.01), "cut-out car braked: max {:.3} psig", p.iter().map(|v| pa_to_psig(*v)).fold(f64::MIN, f64::max));
     assert!(aux.iter().all(|v| (pa_to_psig(*v) - 90.0).abs() < 0.01), "auxiliary reservoir moved");
 }
+
+/// A brake-pipe emergency vent applies emergency on an ECP car too (SPEC section 2): the pipe,
+/// here a 100 L volume at 90 psig, is vented at 2 s; once it falls below the CCD's
+/// 45 psig threshold the car applies emergency without any trainline command.
+#[test]
+fn pipe_vent_applies_emergency_without_a_command() {
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    let text = std::fs::read_to_string(model("ecp_single_car.yaml"))
+        .unwrap()
+        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()))
+        .replace(
+            "brake_pipe: {kind: supply, pressure: \"90 psig\"}",
+            "brake_pipe: {kind: reservoir, volume: \"100 L\", p0: \"90 psig\"}\n  vent: {kind: orifice, area: \"1 cm2\", open: 0}\n  outside: {kind: atmosphere}",
+        )
+        .replace("  - [brake_pipe.port, car.brake_pipe]", "  - [brake_pipe.port, car.brake_pipe, vent.a]\n  - [vent.b, outside.port]");
+    assert!(text.contains("vent.a"), "the model's pipe lines changed; update this test");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("vent.yaml");
+    std::fs::write(&path, text).unwrap();
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
+    sc.duration_s = 20.0;
+    sc.commands.clear(); // no brake command at all
+    let mut open = sc.clone();
+    open.commands = vec![consist::model::Command { at_s: 2.0, target: "vent.open".into(), value: 1.0, origin: flat.scenarios[0].commands[0].origin.clone() }];
+    let run = simulate(&sys, &open, &Options::default(), &mut |_| {}).unwrap();
+    let pipe = run.output(&sys, "brake_pipe.p").unwrap();
+    let cyl = run.output(&sys, "car.brake_cylinder.p").unwrap();
+    let k45 = pipe.iter().position(|p| pa_to_psig(*p) < 45.0).expect("the pipe never fell below 45 psig");
+    let t45 = run.times[k45];
+    for k in 0..k45.saturating_sub(1) {
+        assert!(pa_to_psig(cyl[k]) < 0.05, "t = {}: applied before the pipe reached 45 psig", run.times[k]);
+    }
+    let final_psig = pa_to_psig(*cyl.last().unwrap());
+    println!("pipe below 45 psig at {t45:.2} s, cylinder ends at {final_psig:.2} psig");
+    assert!((final_psig - 76.8).abs() <= 2.0, "after the vent (pipe below 45 psig at {t45:.2} s) the cylinder holds only {final_psig:.2} psig");
+}
