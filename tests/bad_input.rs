@@ -256,3 +256,9 @@ fn scenario_record_pattern_matching_nothing() {
     let y = SCENARIO_BAD_TARGET.replace("    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n", "    record: [\"tank_*.p\", \"tank_c.*\"]\n");
     expect_error("check", &y, 12, Some("scenarios.default.record[1]"), &["`tank_c.*` matches no output"]);
 }
+
+#[test]
+fn override_index_beyond_the_count() {
+    let y = "name: bad\ncomponents:\n  tank:\n    kind: reservoir\n    volume: \"1 L\"\n    count: 3\n    overrides:\n      \"5\": {volume: \"2 L\"}\n  o: {kind: orifice, area: \"1 mm2\", count: 3}\n  air: {kind: atmosphere}\nconnections:\n  - for: i in 0..3\n    connect: [\"tank[{i}].port\", \"o[{i}].a\"]\n  - for: i in 0..3\n    connect: [\"o[{i}].b\", air.port]\n";
+    expect_error("check", y, 8, Some("components.tank.overrides.5"), &["not an index or a range", "below the count 3"]);
+}

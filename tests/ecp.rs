@@ -274,3 +274,58 @@ fn pipe_vent_applies_emergency_without_a_command() {
     println!("pipe below 45 psig at {t45:.2} s, cylinder ends at {final_psig:.2} psig");
     assert!((final_psig - 76.8).abs() <= 2.0, "after the vent (pipe below 45 psig at {t45:.2} s) the cylinder holds only {final_psig:.2} psig");
 }
+
+/// `overrides` changes some instances of a repeated part: car 1 of three is cut out and stays
+/// released while the others apply full service.
+#[test]
+fn overrides_cut_out_one_car_of_a_repeated_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("three.yaml");
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    std::fs::write(
+        &path,
+        format!(
+            r#"
+library: ["{lib}/pneumatic.yaml", "{lib}/ecp.yaml"]
+components:
+  heu: {{kind: head_end_unit}}
+  trainline: {{kind: trainline}}
+  pipe: {{kind: supply, pressure: "90 psig"}}
+  eot: {{kind: end_of_train_device}}
+  network: {{kind: ecp_network, cars: 3}}
+  car:
+    kind: ecp_car
+    count: 3
+    overrides:
+      "1": {{ecp_mode: 0}}
+connections:
+  - [heu.tbc, trainline.input]
+  - [network.critical_loss, heu.critical_loss]
+  - for: i in 0..3
+    connect: ["trainline.output", "car[{{i}}].tbc"]
+  - for: i in 0..3
+    connect: ["pipe.port", "car[{{i}}].brake_pipe"]
+  - for: i in 0..3
+    connect: ["eot.beacon", "car[{{i}}].beacon"]
+  - for: i in 0..3
+    connect: ["car[{{i}}].beacon_lost", "network.loss[{{i}}]"]
+  - for: i in 0..3
+    connect: ["network.critical_loss", "car[{{i}}].critical_loss"]
+scenarios:
+  default:
+    duration: "12 s"
+    sample: "0.1 s"
+    events:
+      - {{at: "1 s", set: {{heu.tbc_percent: 100}}}}
+"#,
+            lib = lib.display()
+        ),
+    )
+    .unwrap();
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let run = simulate(&sys, &flat.scenarios[0], &Options::default(), &mut |_| {}).unwrap();
+    let last = |n: &str| pa_to_psig(*run.output(&sys, n).unwrap().last().unwrap());
+    assert!((last("car[0].brake_cylinder.p") - 64.0).abs() <= 2.0);
+    assert!((last("car[2].brake_cylinder.p") - 64.0).abs() <= 2.0);
+    assert!(last("car[1].brake_cylinder.p") < 0.05, "the cut-out car braked: {:.2} psig", last("car[1].brake_cylinder.p"));
+}

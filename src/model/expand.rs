@@ -152,22 +152,20 @@ impl Expander<'_> {
             return Err(comp.origin.error("composite parts nest more than 32 deep (a part that contains itself?)"));
         }
         for child in &comp.components {
-            let names: Vec<String> = match child.count {
-                Some(n) => (0..n).map(|i| join(prefix, &format!("{}[{i}]", child.name))).collect(),
-                None => vec![join(prefix, &child.name)],
+            let names: Vec<(String, Option<usize>)> = match child.count {
+                Some(n) => (0..n).map(|i| (join(prefix, &format!("{}[{i}]", child.name)), Some(i))).collect(),
+                None => vec![(join(prefix, &child.name), None)],
             };
             // Evaluate parameter expressions in this composite's scope.
-            let mut given: BTreeMap<String, (f64, Origin)> = BTreeMap::new();
-            for pe in &child.params {
-                let dim = self.lib.param_dim(&child.part, &pe.name).expect("checked at parse");
-                let v = match &pe.expr {
-                    ParamExpr::Literal(t) => parse_for(t, dim).map_err(|e| pe.origin.error(e))?,
-                    ParamExpr::Ref(r) => *values.get(r).ok_or_else(|| pe.origin.error(format!("parameter `${r}` has no value")))?,
-                };
-                given.insert(pe.name.clone(), (v, pe.origin.clone()));
-            }
-            for name in names {
-                self.part(&child.part, &name, &given, &child.origin)?;
+            let given = self.evaluate(&child.part, &child.params, values, BTreeMap::new())?;
+            for (name, index) in names {
+                let mut mine = given.clone();
+                for (range, entries) in &child.overrides {
+                    if index.is_some_and(|i| range.contains(&i)) {
+                        mine = self.evaluate(&child.part, entries, values, mine)?;
+                    }
+                }
+                self.part(&child.part, &name, &mine, &child.origin)?;
             }
         }
         for c in &comp.connections {
@@ -192,6 +190,25 @@ impl Expander<'_> {
         }
         self.depth -= 1;
         Ok(())
+    }
+
+    /// Parameter values of a child, in the enclosing composite's scope, on top of `base`.
+    fn evaluate(
+        &self,
+        part: &str,
+        entries: &[super::library::ParamEntry],
+        values: &BTreeMap<String, f64>,
+        mut base: BTreeMap<String, (f64, Origin)>,
+    ) -> Result<BTreeMap<String, (f64, Origin)>> {
+        for pe in entries {
+            let dim = self.lib.param_dim(part, &pe.name).expect("checked at parse");
+            let v = match &pe.expr {
+                ParamExpr::Literal(t) => parse_for(t, dim).map_err(|e| pe.origin.error(e))?,
+                ParamExpr::Ref(r) => *values.get(r).ok_or_else(|| pe.origin.error(format!("parameter `${r}` has no value")))?,
+            };
+            base.insert(pe.name.clone(), (v, pe.origin.clone()));
+        }
+        Ok(base)
     }
 
     fn part(&mut self, part: &str, name: &str, given: &BTreeMap<String, (f64, Origin)>, origin: &Origin) -> Result<()> {

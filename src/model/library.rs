@@ -55,6 +55,8 @@ pub struct ChildDef {
     pub part: String,
     pub count: Option<usize>,
     pub params: Vec<ParamEntry>,
+    /// For a repeated child: parameters that differ for some indices (`overrides: {"10": {...}}`).
+    pub overrides: Vec<(std::ops::Range<usize>, Vec<ParamEntry>)>,
     pub origin: Origin,
 }
 
@@ -245,34 +247,36 @@ pub fn parse_composite(node: &Node, lib: &Library, in_library: bool) -> Result<C
             let count = c.get("count").map(|n| n.usize()).transpose()?;
             let mut pe = Vec::new();
             for (k, v) in c.entries()? {
-                if k == "kind" || k == "count" || k == "doc" {
+                if k == "kind" || k == "count" || k == "doc" || k == "overrides" {
                     continue;
                 }
-                if lib.param_dim(&part, &k).is_none() {
-                    return Err(v.error(format!(
-                        "unknown parameter `{k}` for kind `{part}`{} (parameters: {})",
-                        suggest(&k, lib.param_names(&part).iter().map(String::as_str)),
-                        lib.param_names(&part).join(", ")
-                    )));
-                }
-                let text = v.scalar_text()?;
-                let expr = match text.strip_prefix('$') {
-                    Some(r) => {
-                        if !params.iter().any(|p: &CompositeParam| p.name == r) {
-                            return Err(v.error(format!("`${r}` refers to no parameter of this part")));
-                        }
-                        ParamExpr::Ref(r.to_string())
-                    }
-                    None => {
-                        // Check the unit now, so the error points at this line.
-                        let dim = lib.param_dim(&part, &k).unwrap();
-                        parse_for(&text, dim).map_err(|e| v.error(e))?;
-                        ParamExpr::Literal(text)
-                    }
-                };
-                pe.push(ParamEntry { name: k, expr, origin: Origin::of(&v) });
+                pe.push(parse_param_entry(lib, &part, &params, &k, &v)?);
             }
-            components.push(ChildDef { name, part, count, params: pe, origin: Origin::of(&c) });
+            let mut overrides = Vec::new();
+            if let Some(ov) = c.get("overrides") {
+                let Some(n) = count else {
+                    return Err(ov.error("`overrides` needs `count`: it changes some of the repeated instances"));
+                };
+                for (key, entries) in ov.entries()? {
+                    let bad = || entries.error(format!("`{key}` is not an index or a range `A..B` below the count {n}"));
+                    let range = match key.split_once("..") {
+                        Some((a, b)) => a.trim().parse::<usize>().map_err(|_| bad())?..b.trim().parse::<usize>().map_err(|_| bad())?,
+                        None => {
+                            let i = key.trim().parse::<usize>().map_err(|_| bad())?;
+                            i..i + 1
+                        }
+                    };
+                    if range.is_empty() || range.end > n {
+                        return Err(bad());
+                    }
+                    let mut list = Vec::new();
+                    for (k, v) in entries.entries()? {
+                        list.push(parse_param_entry(lib, &part, &params, &k, &v)?);
+                    }
+                    overrides.push((range, list));
+                }
+            }
+            components.push(ChildDef { name, part, count, params: pe, overrides, origin: Origin::of(&c) });
         }
     }
     let mut connections = Vec::new();
@@ -288,6 +292,33 @@ pub fn parse_composite(node: &Node, lib: &Library, in_library: bool) -> Result<C
         }
     }
     Ok(Composite { params, components, connections, ports, origin: Origin::of(node) })
+}
+
+/// One `name: value` parameter of a child: a literal checked against the parameter's dimension,
+/// or `$name`, a parameter of the enclosing composite.
+fn parse_param_entry(lib: &Library, part: &str, params: &[CompositeParam], k: &str, v: &Node) -> Result<ParamEntry> {
+    let Some(dim) = lib.param_dim(part, k) else {
+        return Err(v.error(format!(
+            "unknown parameter `{k}` for kind `{part}`{} (parameters: {})",
+            suggest(k, lib.param_names(part).iter().map(String::as_str)),
+            lib.param_names(part).join(", ")
+        )));
+    };
+    let text = v.scalar_text()?;
+    let expr = match text.strip_prefix('$') {
+        Some(r) => {
+            if !params.iter().any(|p| p.name == r) {
+                return Err(v.error(format!("`${r}` refers to no parameter of this part")));
+            }
+            ParamExpr::Ref(r.to_string())
+        }
+        None => {
+            // Check the unit now, so the error points at this line.
+            parse_for(&text, dim).map_err(|e| v.error(e))?;
+            ParamExpr::Literal(text)
+        }
+    };
+    Ok(ParamEntry { name: k.to_string(), expr, origin: Origin::of(v) })
 }
 
 fn parse_connection(item: &Node) -> Result<ConnDef> {
