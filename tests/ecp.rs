@@ -6,6 +6,24 @@ use consist::solver::{simulate, Options};
 use consist::units::{pa_to_psig, psig_to_pa};
 use std::path::Path;
 
+/// `models/ecp_single_car.yaml` with text replacements (each must apply), loaded from a
+/// temporary directory (which the caller keeps alive while it uses the model).
+fn single_car_variant(replacements: &[(&str, &str)]) -> (tempfile::TempDir, consist::model::FlatModel, consist::system::System) {
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
+    let mut text = std::fs::read_to_string(model("ecp_single_car.yaml"))
+        .unwrap()
+        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()));
+    for (from, to) in replacements {
+        assert!(text.contains(from), "`{from}` is not in the model any more; update this test");
+        text = text.replace(from, to);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("variant.yaml");
+    std::fs::write(&path, text).unwrap();
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    (dir, flat, sys)
+}
+
 fn model(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name)
 }
@@ -188,16 +206,7 @@ scenarios:
 /// until 1.5 s for a command at 1 s, and then applies.
 #[test]
 fn trainline_latency_delays_the_application() {
-    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
-    let text = std::fs::read_to_string(model("ecp_single_car.yaml"))
-        .unwrap()
-        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()))
-        .replace("trainline: {kind: trainline}", "trainline: {kind: trainline, latency: \"0.5 s\"}");
-    assert!(text.contains("latency"), "the model's trainline line changed; update this test");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("late.yaml");
-    std::fs::write(&path, text).unwrap();
-    let (flat, sys) = consist::load_system(&path).unwrap();
+    let (_dir, flat, sys) = single_car_variant(&[("trainline: {kind: trainline}", "trainline: {kind: trainline, latency: \"0.5 s\"}")]);
     let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
     sc.duration_s = 4.0;
     sc.commands.retain(|c| c.at_s < 4.0);
@@ -217,16 +226,7 @@ fn trainline_latency_delays_the_application() {
 /// auxiliary reservoir keeps its air, while the command goes to 100 %.
 #[test]
 fn cut_out_car_does_not_brake() {
-    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
-    let text = std::fs::read_to_string(model("ecp_single_car.yaml"))
-        .unwrap()
-        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()))
-        .replace("car: {kind: ecp_car}", "car: {kind: ecp_car, ecp_mode: 0}");
-    assert!(text.contains("ecp_mode: 0"), "the model's car line changed; update this test");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("cutout.yaml");
-    std::fs::write(&path, text).unwrap();
-    let (flat, sys) = consist::load_system(&path).unwrap();
+    let (_dir, flat, sys) = single_car_variant(&[("car: {kind: ecp_car}", "car: {kind: ecp_car, ecp_mode: 0}")]);
     let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
     sc.duration_s = 40.0;
     sc.commands.retain(|c| c.at_s < 40.0);
@@ -243,20 +243,13 @@ fn cut_out_car_does_not_brake() {
 /// 45 psig threshold the car applies emergency without any trainline command.
 #[test]
 fn pipe_vent_applies_emergency_without_a_command() {
-    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
-    let text = std::fs::read_to_string(model("ecp_single_car.yaml"))
-        .unwrap()
-        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()))
-        .replace(
+    let (_dir, flat, sys) = single_car_variant(&[
+        (
             "brake_pipe: {kind: supply, pressure: \"90 psig\"}",
             "brake_pipe: {kind: reservoir, volume: \"100 L\", p0: \"90 psig\"}\n  vent: {kind: orifice, area: \"1 cm2\", open: 0}\n  outside: {kind: atmosphere}",
-        )
-        .replace("  - [brake_pipe.port, car.brake_pipe]", "  - [brake_pipe.port, car.brake_pipe, vent.a]\n  - [vent.b, outside.port]");
-    assert!(text.contains("vent.a"), "the model's pipe lines changed; update this test");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("vent.yaml");
-    std::fs::write(&path, text).unwrap();
-    let (flat, sys) = consist::load_system(&path).unwrap();
+        ),
+        ("  - [brake_pipe.port, car.brake_pipe]", "  - [brake_pipe.port, car.brake_pipe, vent.a]\n  - [vent.b, outside.port]"),
+    ]);
     let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
     sc.duration_s = 20.0;
     sc.commands.clear(); // no brake command at all
