@@ -138,9 +138,10 @@ pub fn test_plans() -> Vec<(&'static str, f64, Vec<(f64, f64)>)> {
     vec![
         ("full_service", 51.0, vec![(1.0, 100.0), (31.0, 0.0)]),
         ("minimum_service", 41.0, vec![(1.0, 15.0), (31.0, 0.0)]),
-        // Thesis 6.1: "an emergency application is commanded ... from full service, no release
-        // command is given": full service held, then emergency.
-        ("emergency", 41.0, vec![(1.0, 100.0), (21.0, 120.0)]),
+        // Thesis 6.1 (S-4200 4.3): "an emergency application is commanded immediately after a
+        // release from full service": full service, release, and 1 s later emergency (the
+        // cylinders are still venting); then no release is commanded.
+        ("emergency", 42.0, vec![(1.0, 100.0), (21.0, 0.0), (22.0, 120.0)]),
         ("graduated", t + 10.0, graduated),
         ("repeated_full_service", 46.0, vec![(1.0, 100.0), (11.0, 0.0), (26.0, 100.0)]),
     ]
@@ -207,7 +208,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
             check(format!("{target:.1} +- 2 psig held 20 s"), format!("{lo:.2} .. {hi:.2} psig for {held:.1} s"), lo >= target - TOLERANCE_PSI && hi <= target + TOLERANCE_PSI && held >= 20.0)
         }
         "emergency" => {
-            let te = plan[1].0;
+            let te = plan[2].0;
             let buildup = worst_holds(&s, cars, te, end, |p| p - (EMERGENCY_PSIG - TOLERANCE_PSI));
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for c in cars {
@@ -218,7 +219,7 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
             figures.insert("buildup_s".into(), f(buildup));
             figures.insert("held_psig_min".into(), f(lo));
             figures.insert("held_psig_max".into(), f(hi));
-            let a = check("76.8 psig within 10 s from full service".into(), format!("{buildup:.2} s"), buildup <= 10.0);
+            let a = check("76.8 psig within 10 s, 1 s after a full-service release".into(), format!("{buildup:.2} s"), buildup <= 10.0);
             let b = check("held at 76.8 +- 2 psig".into(), format!("{lo:.2} .. {hi:.2} psig"), lo >= EMERGENCY_PSIG - TOLERANCE_PSI && hi <= EMERGENCY_PSIG + TOLERANCE_PSI);
             a && b
         }
