@@ -15,7 +15,12 @@ macro_rules! out {
 }
 
 #[derive(Parser)]
-#[command(name = "consist", version, about = "Freight-train brake and longitudinal dynamics")]
+#[command(
+    name = "consist",
+    version,
+    about = "Freight-train brake and longitudinal dynamics",
+    long_about = "Freight-train brake and longitudinal dynamics.\n\nWith no command, runs the default model (models/ecp_single_car.yaml) into out/."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -25,26 +30,38 @@ struct Cli {
 enum Command {
     /// Simulate a model through a scenario; writes timeseries.csv, summary.json and plots.
     Run {
+        /// Model file (YAML)
         model: PathBuf,
+        /// Scenario to run (default: the one named `default`, else the first)
         #[arg(long)]
         scenario: Option<String>,
+        /// Output directory
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
     /// Validate a model and print the flattened system without running it.
-    Check { model: PathBuf },
+    Check {
+        /// Model file (YAML)
+        model: PathBuf,
+    },
     /// Run two models (each its default or the named scenario) and write side-by-side figures and plots.
     Compare {
+        /// First model file (YAML)
         a: PathBuf,
+        /// Second model file (YAML)
         b: PathBuf,
+        /// Scenario to run (default: the one named `default`, else the first)
         #[arg(long)]
         scenario: Option<String>,
+        /// Output directory
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
     /// Run the AAR S-4200 rack tests; writes s4200.json and one plot per test; exits 1 on a failure.
     S4200 {
+        /// Model file (YAML)
         model: PathBuf,
+        /// Output directory
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
