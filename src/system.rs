@@ -74,7 +74,8 @@ pub struct Workspace {
     /// Inverses of the algebraic blocks' Jacobians, reused (chord Newton) until convergence slows.
     zjac_inv: Vec<DMatrix<f64>>,
     zjac_valid: bool,
-    pub residual_evaluations: u64,
+    /// How many times the components' phases ran (the unit of work).
+    pub phase_evaluations: u64,
 }
 
 impl std::fmt::Display for EvalError {
@@ -172,7 +173,7 @@ impl System {
             z: self.z0.clone(),
             zjac_inv: Vec::new(),
             zjac_valid: false,
-            residual_evaluations: 0,
+            phase_evaluations: 0,
         }
     }
 
@@ -225,7 +226,7 @@ impl System {
             }
         }
         ws.dydt_scratch = scratch;
-        ws.residual_evaluations += 1;
+        ws.phase_evaluations += 1;
     }
 
     /// Phases 3 (unless already done for the junctions) and 4 after `solve_algebraic`.

@@ -371,7 +371,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
     }
     run.t_end = t;
     run.stats = st.stats.clone();
-    run.stats.rhs_evaluations = st.ws.residual_evaluations;
+    run.stats.phase_evaluations = st.ws.phase_evaluations;
     run.wall_time_s = wall.elapsed().as_secs_f64();
     Ok(run)
 }

@@ -26,7 +26,10 @@ pub struct Stats {
     pub rejected_newton: u64,
     pub jacobians: u64,
     pub factorizations: u64,
+    /// Calls of f(t, y) by the stepper (Newton iterations, Jacobian columns).
     pub rhs_evaluations: u64,
+    /// Evaluations of the components' phases, all purposes (f, algebraic Newton, outputs, events).
+    pub phase_evaluations: u64,
     pub events: u64,
 }
 
