@@ -12,31 +12,44 @@ fn model(name: &str) -> std::path::PathBuf {
 fn two_reservoirs(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("two_reservoirs.yaml")).unwrap();
     let sc = flat.scenarios[0].clone();
-    c.bench_function("two_reservoirs_120s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap()));
+    c.bench_function("two_reservoirs_120s", |b| {
+        b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap())
+    });
 }
 
 fn ecp_single_car(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
     let sc = flat.scenarios[0].clone();
-    c.bench_function("ecp_single_car_80s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap()));
+    c.bench_function("ecp_single_car_80s", |b| {
+        b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap())
+    });
 }
 
 fn s4200_suite(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("s4200_rack_50.yaml")).unwrap();
     let mut g = c.benchmark_group("s4200");
     g.sample_size(10);
-    g.bench_function("rack_50_all_five_tests", |b| b.iter(|| consist::s4200::run_suite(&flat, &sys, 0, &|_, _| {}).unwrap()));
-    g.bench_function("rack_50_all_five_tests_one_thread", |b| b.iter(|| consist::s4200::run_suite(&flat, &sys, 1, &|_, _| {}).unwrap()));
+    g.bench_function("rack_50_all_five_tests", |b| {
+        b.iter(|| consist::s4200::run_suite(&flat, &sys, 0, &|_, _| {}).unwrap())
+    });
+    g.bench_function("rack_50_all_five_tests_one_thread", |b| {
+        b.iter(|| consist::s4200::run_suite(&flat, &sys, 1, &|_, _| {}).unwrap())
+    });
     g.finish();
 }
 
 fn conventional_rack_emergency(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("conventional_rack_50.yaml")).unwrap();
     let sc = flat.scenarios.iter().find(|s| s.name == "emergency").unwrap().clone();
-    let opts = consist::solver::Options { record: consist::solver::resolve_recording(&sys, &sc).unwrap(), ..Default::default() };
+    let opts = consist::solver::Options {
+        record: consist::solver::resolve_recording(&sys, &sc).unwrap(),
+        ..Default::default()
+    };
     let mut g = c.benchmark_group("conventional");
     g.sample_size(10);
-    g.bench_function("rack_50_emergency_40s", |b| b.iter(|| consist::solver::simulate(&sys, &sc, &opts, &mut |_| {}).unwrap()));
+    g.bench_function("rack_50_emergency_40s", |b| {
+        b.iter(|| consist::solver::simulate(&sys, &sc, &opts, &mut |_| {}).unwrap())
+    });
     g.finish();
 }
 

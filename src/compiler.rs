@@ -113,7 +113,9 @@ pub fn compile(model: &FlatModel) -> Result<System> {
             let local = port_of(inst, pr.instance, &pr.port, &pr.origin)?;
             let gp = port_base[pr.instance] + local;
             if !in_this.insert(gp) {
-                return Err(pr.origin.error(format!("port `{}.{}` appears twice in one connection", inst.name, pr.port)));
+                return Err(pr
+                    .origin
+                    .error(format!("port `{}.{}` appears twice in one connection", inst.name, pr.port)));
             }
             connected[gp] = true;
             if let Some((fi, fgp)) = first {
@@ -144,7 +146,8 @@ pub fn compile(model: &FlatModel) -> Result<System> {
         for (p, spec) in c.ports().iter().enumerate() {
             // An output nobody reads, or a body with nothing coupled to it (its net carries no
             // force), may stay unconnected; every other port must be connected.
-            let unread_output = spec.role == PortRole::Owner && matches!(spec.kind, PortKind::Signal | PortKind::Mechanical);
+            let unread_output =
+                spec.role == PortRole::Owner && matches!(spec.kind, PortKind::Signal | PortKind::Mechanical);
             if !connected[port_base[ci] + p] && !unread_output {
                 let inst = &model.instances[ci];
                 return Err(inst.origin.error(format!(
@@ -167,7 +170,13 @@ pub fn compile(model: &FlatModel) -> Result<System> {
         for (p, spec) in c.ports().iter().enumerate() {
             let root = uf.find(port_base[ci] + p);
             let net = *net_of_root.entry(root).or_insert_with(|| {
-                nets.push(Net { kind: spec.kind, owner: None, unknown: None, members: Vec::new(), name: String::new() });
+                nets.push(Net {
+                    kind: spec.kind,
+                    owner: None,
+                    unknown: None,
+                    members: Vec::new(),
+                    name: String::new(),
+                });
                 nets.len() - 1
             });
             layouts[ci].port_net.push(net);
@@ -309,7 +318,16 @@ pub fn compile(model: &FlatModel) -> Result<System> {
         }
         d
     };
-    fn in_deps(d: &mut Deps, ci: usize, i: In, layouts: &[Layout], pot: &[Deps], nets: &[Net], deps: &[Vec<(Out, In)>], shallow: bool) {
+    fn in_deps(
+        d: &mut Deps,
+        ci: usize,
+        i: In,
+        layouts: &[Layout],
+        pot: &[Deps],
+        nets: &[Net],
+        deps: &[Vec<(Out, In)>],
+        shallow: bool,
+    ) {
         match i {
             In::State(s) => {
                 d.y.insert(layouts[ci].state_offset + s);
@@ -339,7 +357,8 @@ pub fn compile(model: &FlatModel) -> Result<System> {
     for (ci, c) in comps.iter().enumerate() {
         for r in 0..c.n_residuals() {
             let row = layouts[ci].residual_offset + r;
-            row_origin[row] = format!("residual {r} of `{}` (kind `{}`)", model.instances[ci].name, model.instances[ci].kind.name);
+            row_origin[row] =
+                format!("residual {r} of `{}` (kind `{}`)", model.instances[ci].name, model.instances[ci].kind.name);
             for &(o, i) in &deps[ci] {
                 if o == Out::Residual(r) {
                     in_deps(&mut row_deps[row], ci, i, &layouts, &pot_deps, &nets, &deps, false);
@@ -388,8 +407,14 @@ pub fn compile(model: &FlatModel) -> Result<System> {
     for r in 0..n_rows {
         if matching.mate(row_nodes[r]).is_none() {
             return Err(Error::Input {
-                loc: crate::error::Location { file: model.source.as_ref().map(|s| s.path.clone()).unwrap_or_default(), ..Default::default() },
-                msg: format!("structurally singular: {} determines no unknown (an over-determined sub-system)", row_origin[r]),
+                loc: crate::error::Location {
+                    file: model.source.as_ref().map(|s| s.path.clone()).unwrap_or_default(),
+                    ..Default::default()
+                },
+                msg: format!(
+                    "structurally singular: {} determines no unknown (an over-determined sub-system)",
+                    row_origin[r]
+                ),
             });
         }
     }

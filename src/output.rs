@@ -43,8 +43,12 @@ pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
 
 pub fn summary_json(sys: &System, run: &Run, scenario: &str) -> serde_json::Value {
     let last = run.outputs.last().cloned().unwrap_or_default();
-    let finals: serde_json::Map<String, serde_json::Value> =
-        run.output_columns.iter().zip(&last).map(|(&k, v)| (sys.output_names[k].clone(), serde_json::json!(v))).collect();
+    let finals: serde_json::Map<String, serde_json::Value> = run
+        .output_columns
+        .iter()
+        .zip(&last)
+        .map(|(&k, v)| (sys.output_names[k].clone(), serde_json::json!(v)))
+        .collect();
     serde_json::json!({
         "model": sys.name,
         "scenario": scenario,
@@ -73,12 +77,27 @@ pub fn plot(path: &Path, title: &str, y_label: &str, t: &[f64], series: &[(Strin
 }
 
 /// As [`plot`], with dashed reference curves (a command's target, a tolerance band).
-pub fn plot_with_references(path: &Path, title: &str, y_label: &str, t: &[f64], series: &[(String, Vec<f64>)], references: &[(String, Vec<f64>)]) -> Result<()> {
+pub fn plot_with_references(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    t: &[f64],
+    series: &[(String, Vec<f64>)],
+    references: &[(String, Vec<f64>)],
+) -> Result<()> {
     plot_xy(path, title, "t [s]", y_label, t, series, references)
 }
 
 /// Line plot of several series against `x` (time, or a position along the train).
-pub fn plot_xy(path: &Path, title: &str, x_label: &str, y_label: &str, t: &[f64], series: &[(String, Vec<f64>)], references: &[(String, Vec<f64>)]) -> Result<()> {
+pub fn plot_xy(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    t: &[f64],
+    series: &[(String, Vec<f64>)],
+    references: &[(String, Vec<f64>)],
+) -> Result<()> {
     let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
     let err = |e: String| Error::io(path, e);
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -115,12 +134,21 @@ pub fn plot_xy(path: &Path, title: &str, x_label: &str, y_label: &str, t: &[f64]
     for (i, (name, s)) in references.iter().enumerate() {
         let colour = if i == 0 { BLACK.mix(0.7) } else { BLACK.mix(0.35) };
         let points: Vec<(f64, f64)> = t.iter().copied().zip(s.iter().copied()).collect();
-        let drawn = chart.draw_series(DashedLineSeries::new(points, 6, 4, colour.stroke_width(1))).map_err(|e| err(e.to_string()))?;
+        let drawn = chart
+            .draw_series(DashedLineSeries::new(points, 6, 4, colour.stroke_width(1)))
+            .map_err(|e| err(e.to_string()))?;
         if !name.is_empty() {
-            drawn.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(1)));
+            drawn
+                .label(name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(1)));
         }
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
@@ -135,23 +163,48 @@ pub fn plot_pressures(dir: &Path, sys: &System, run: &Run) -> Result<()> {
         all.into_iter().step_by(step).collect()
     };
     let series_of = |cols: &[usize], scale: &dyn Fn(f64) -> f64| -> Vec<(String, Vec<f64>)> {
-        cols.iter().map(|&c| (sys.output_names[run.output_columns[c]].clone(), run.outputs.iter().map(|o| scale(o[c])).collect())).collect()
+        cols.iter()
+            .map(|&c| {
+                (sys.output_names[run.output_columns[c]].clone(), run.outputs.iter().map(|o| scale(o[c])).collect())
+            })
+            .collect()
     };
     let pressures = {
         // The first 12, as before: a car's own pressures stay together.
-        let all: Vec<usize> = (0..run.output_columns.len()).filter(|&c| sys.output_units[run.output_columns[c]] == "Pa").take(12).collect();
+        let all: Vec<usize> = (0..run.output_columns.len())
+            .filter(|&c| sys.output_units[run.output_columns[c]] == "Pa")
+            .take(12)
+            .collect();
         series_of(&all, &crate::units::pa_to_psig)
     };
     if !pressures.is_empty() {
-        plot(&dir.join("pressures.svg"), &format!("{}: pressures", sys.name), "pressure [psig]", &run.times, &pressures)?;
+        plot(
+            &dir.join("pressures.svg"),
+            &format!("{}: pressures", sys.name),
+            "pressure [psig]",
+            &run.times,
+            &pressures,
+        )?;
     }
     let velocities = series_of(&pick(&|k| sys.output_names[k].ends_with(".v") && sys.output_units[k] == "m/s"), &|v| v);
     if !velocities.is_empty() {
-        plot(&dir.join("velocities.svg"), &format!("{}: velocities", sys.name), "velocity [m/s]", &run.times, &velocities)?;
+        plot(
+            &dir.join("velocities.svg"),
+            &format!("{}: velocities", sys.name),
+            "velocity [m/s]",
+            &run.times,
+            &velocities,
+        )?;
     }
     let forces = series_of(&pick(&|k| sys.output_names[k].ends_with("front_gear.force")), &|f| f / 1000.0);
     if !forces.is_empty() {
-        plot(&dir.join("coupler_forces.svg"), &format!("{}: coupler forces (tension > 0)", sys.name), "force [kN]", &run.times, &forces)?;
+        plot(
+            &dir.join("coupler_forces.svg"),
+            &format!("{}: coupler forces (tension > 0)", sys.name),
+            "force [kN]",
+            &run.times,
+            &forces,
+        )?;
     }
     Ok(())
 }

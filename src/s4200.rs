@@ -125,7 +125,9 @@ impl Series<'_> {
 }
 
 fn worst_holds(s: &Series, cars: &[CarOutputs], t0: f64, t1: f64, margin: impl Fn(f64) -> f64 + Copy) -> f64 {
-    cars.iter().map(|c| s.holds_from(c.cylinder, t0, t1, margin).map(|t| t - t0).unwrap_or(f64::INFINITY)).fold(0.0, f64::max)
+    cars.iter()
+        .map(|c| s.holds_from(c.cylinder, t0, t1, margin).map(|t| t - t0).unwrap_or(f64::INFINITY))
+        .fold(0.0, f64::max)
 }
 
 /// The five test scenarios: (name, duration, commands (t, TBC %)).
@@ -194,7 +196,11 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
             figures.insert("held_s".into(), f(tr - ta - 10.0));
             figures.insert("release_s".into(), f(release));
             let a = check("every cylinder 64 +- 2 psig within 10 s".into(), format!("{buildup:.2} s"), buildup <= 10.0);
-            let b = check("held within +- 2 psig for 20 s".into(), format!("{hold_err:.2} psi over {:.1} s", tr - ta - 10.0), hold_err <= TOLERANCE_PSI && tr - ta - 10.0 >= 20.0);
+            let b = check(
+                "held within +- 2 psig for 20 s".into(),
+                format!("{hold_err:.2} psi over {:.1} s", tr - ta - 10.0),
+                hold_err <= TOLERANCE_PSI && tr - ta - 10.0 >= 20.0,
+            );
             let c = check("released below 5 psig within 15 s".into(), format!("{release:.2} s"), release <= 15.0);
             a && b && c
         }
@@ -213,7 +219,11 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
             figures.insert("held_psig_max".into(), f(hi));
             let held = tr - ta - 10.0;
             figures.insert("held_s".into(), f(held));
-            check(format!("{target:.1} +- 2 psig held 20 s"), format!("{lo:.2} .. {hi:.2} psig for {held:.1} s"), lo >= target - TOLERANCE_PSI && hi <= target + TOLERANCE_PSI && held >= 20.0)
+            check(
+                format!("{target:.1} +- 2 psig held 20 s"),
+                format!("{lo:.2} .. {hi:.2} psig for {held:.1} s"),
+                lo >= target - TOLERANCE_PSI && hi <= target + TOLERANCE_PSI && held >= 20.0,
+            )
         }
         "emergency" => {
             let te = plan[2].0;
@@ -227,8 +237,16 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
             figures.insert("buildup_s".into(), f(buildup));
             figures.insert("held_psig_min".into(), f(lo));
             figures.insert("held_psig_max".into(), f(hi));
-            let a = check("76.8 psig within 10 s, 1 s after a full-service release".into(), format!("{buildup:.2} s"), buildup <= 10.0);
-            let b = check("held at 76.8 +- 2 psig".into(), format!("{lo:.2} .. {hi:.2} psig"), lo >= EMERGENCY_PSIG - TOLERANCE_PSI && hi <= EMERGENCY_PSIG + TOLERANCE_PSI);
+            let a = check(
+                "76.8 psig within 10 s, 1 s after a full-service release".into(),
+                format!("{buildup:.2} s"),
+                buildup <= 10.0,
+            );
+            let b = check(
+                "held at 76.8 +- 2 psig".into(),
+                format!("{lo:.2} .. {hi:.2} psig"),
+                lo >= EMERGENCY_PSIG - TOLERANCE_PSI && hi <= EMERGENCY_PSIG + TOLERANCE_PSI,
+            );
             a && b
         }
         "graduated" => {
@@ -265,18 +283,35 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
             figures.insert("second_buildup_s".into(), f(second_buildup));
             figures.insert("second_window_s".into(), f(end - t2));
             figures.insert("highest_psig".into(), f(highest));
-            let a = check("first application reaches 64 psig (-2)".into(), format!("{first:.2} psig, after {first_buildup:.2} s"), first_buildup.is_finite());
+            let a = check(
+                "first application reaches 64 psig (-2)".into(),
+                format!("{first:.2} psig, after {first_buildup:.2} s"),
+                first_buildup.is_finite(),
+            );
             let b = check(
                 format!("second, 15 s after release, reaches 64 psig (-2) in {:.0} s", end - t2),
                 format!("{second:.2} psig, after {second_buildup:.2} s"),
                 second_buildup.is_finite(),
             );
-            let c = check("never above 64 psig (+2)".into(), format!("{highest:.2} psig"), highest <= FULL_SERVICE_PSIG + TOLERANCE_PSI);
+            let c = check(
+                "never above 64 psig (+2)".into(),
+                format!("{highest:.2} psig"),
+                highest <= FULL_SERVICE_PSIG + TOLERANCE_PSI,
+            );
             a && b && c
         }
         _ => unreachable!(),
     };
-    TestResult { name, pass, figures, rows, wall_time_s: run.wall_time_s, steps: run.stats.steps, simulated_s: run.t_end, solver: run.stats.clone() }
+    TestResult {
+        name,
+        pass,
+        figures,
+        rows,
+        wall_time_s: run.wall_time_s,
+        steps: run.stats.steps,
+        simulated_s: run.t_end,
+        solver: run.stats.clone(),
+    }
 }
 
 /// The head-end unit's command state.
@@ -284,8 +319,15 @@ fn heu_command(sys: &System) -> Result<String> {
     let v: Vec<&String> = sys.discrete_names.iter().filter(|n| n.ends_with(".tbc_percent")).collect();
     match v.as_slice() {
         [one] => Ok((*one).clone()),
-        [] => Err(Error::Usage(format!("model `{}` has no head-end unit (kind `head_end_unit`): S-4200 tests need one", sys.name))),
-        _ => Err(Error::Usage(format!("model `{}` has {} head-end units; S-4200 tests need exactly one", sys.name, v.len()))),
+        [] => Err(Error::Usage(format!(
+            "model `{}` has no head-end unit (kind `head_end_unit`): S-4200 tests need one",
+            sys.name
+        ))),
+        _ => Err(Error::Usage(format!(
+            "model `{}` has {} head-end units; S-4200 tests need exactly one",
+            sys.name,
+            v.len()
+        ))),
     }
 }
 
@@ -299,18 +341,28 @@ pub struct Suite {
 
 /// Run all five tests, each an independent simulation of the same system, on up to `threads`
 /// threads (0: one per core). `progress(test, t)` is called from the worker threads.
-pub fn run_suite(flat: &FlatModel, sys: &System, threads: usize, progress: &(dyn Fn(&str, f64) + Sync)) -> Result<Suite> {
+pub fn run_suite(
+    flat: &FlatModel,
+    sys: &System,
+    threads: usize,
+    progress: &(dyn Fn(&str, f64) + Sync),
+) -> Result<Suite> {
     let wall = std::time::Instant::now();
     let cars = find_cars(sys);
     if cars.is_empty() {
-        return Err(Error::Usage(format!("model `{}` has no car with a `brake_cylinder` and an `auxiliary_reservoir`", sys.name)));
+        return Err(Error::Usage(format!(
+            "model `{}` has no car with a `brake_cylinder` and an `auxiliary_reservoir`",
+            sys.name
+        )));
     }
     let target = heu_command(sys)?;
     // The commands' origin (for error messages) is shared by reference count within a thread,
     // so each test builds its own from a copy of the source.
-    let source: crate::yaml::Source = flat.source.as_deref().cloned().ok_or_else(|| Error::Usage("model has no source".into()))?;
+    let source: crate::yaml::Source =
+        flat.source.as_deref().cloned().ok_or_else(|| Error::Usage("model has no source".into()))?;
     // Record only what the figures and plots read: every car's three pressures.
-    let columns: Vec<usize> = cars.iter().flat_map(|c| [c.cylinder, c.auxiliary].into_iter().chain(c.emergency)).collect();
+    let columns: Vec<usize> =
+        cars.iter().flat_map(|c| [c.cylinder, c.auxiliary].into_iter().chain(c.emergency)).collect();
     let opts = solver::Options { record: solver::Recording::Outputs(columns), ..Default::default() };
     let plans = test_plans();
     let run_one = |(name, duration, plan): &(&'static str, f64, Vec<(f64, f64)>)| -> Result<(TestResult, Run)> {
@@ -320,7 +372,10 @@ pub fn run_suite(flat: &FlatModel, sys: &System, threads: usize, progress: &(dyn
             duration_s: *duration,
             sample_s: SAMPLE_S,
             until: None,
-            commands: plan.iter().map(|&(t, v)| Command { at_s: t, target: target.clone(), value: v, origin: origin.clone() }).collect(),
+            commands: plan
+                .iter()
+                .map(|&(t, v)| Command { at_s: t, target: target.clone(), value: v, origin: origin.clone() })
+                .collect(),
             record: None,
             origin: None,
         };
@@ -328,12 +383,15 @@ pub fn run_suite(flat: &FlatModel, sys: &System, threads: usize, progress: &(dyn
         let recorded = recorded_cars(sys, &run);
         Ok((evaluate(name, &run, &recorded, plan), run))
     };
-    let threads = if threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { threads }.clamp(1, plans.len());
+    let threads =
+        if threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { threads }
+            .clamp(1, plans.len());
     // Longest first (by simulated time), so the last test to start is a short one.
     let mut order: Vec<usize> = (0..plans.len()).collect();
     order.sort_by(|&a, &b| plans[b].1.total_cmp(&plans[a].1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<(TestResult, Run)>>>> = plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let slots: Vec<std::sync::Mutex<Option<Result<(TestResult, Run)>>>> =
+        plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| loop {
@@ -396,7 +454,11 @@ pub fn write_report(dir: &Path, sys: &System, suite: &Suite) -> Result<()> {
             .iter()
             .map(|&t| {
                 let tbc = plan.iter().filter(|(tc, _)| *tc <= t).last().map(|p| p.1).unwrap_or(0.0);
-                if tbc >= 120.0 { EMERGENCY_PSIG } else { target_psig(tbc) }
+                if tbc >= 120.0 {
+                    EMERGENCY_PSIG
+                } else {
+                    target_psig(tbc)
+                }
             })
             .collect();
         let references = vec![
@@ -404,7 +466,14 @@ pub fn write_report(dir: &Path, sys: &System, suite: &Suite) -> Result<()> {
             ("+-2 psi tolerance".to_string(), target.iter().map(|v| v + TOLERANCE_PSI).collect()),
             ("".to_string(), target.iter().map(|v| v - TOLERANCE_PSI).collect()),
         ];
-        crate::output::plot_with_references(&dir.join(format!("s4200_{}.svg", r.name)), &format!("S-4200 {}: {}", r.name, sys.name), "pressure [psig]", &run.times, &series, &references)?;
+        crate::output::plot_with_references(
+            &dir.join(format!("s4200_{}.svg", r.name)),
+            &format!("S-4200 {}: {}", r.name, sys.name),
+            "pressure [psig]",
+            &run.times,
+            &series,
+            &references,
+        )?;
     }
     Ok(())
 }

@@ -262,7 +262,15 @@ impl System {
     }
 
     /// Coloured finite-difference Jacobian of the algebraic rows at z, inverted block by block.
-    fn algebraic_jacobian(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], z: &[f64], g: &[f64]) -> Result<(), EvalError> {
+    fn algebraic_jacobian(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        y: &[f64],
+        d: &[f64],
+        z: &[f64],
+        g: &[f64],
+    ) -> Result<(), EvalError> {
         let n_z = z.len();
         let mut zp = z.to_vec();
         let mut jac: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n_z]; // per column: (row-unknown, value)
@@ -293,7 +301,10 @@ impl System {
                 }
             }
             let inv = a.try_inverse().filter(|m| m.iter().all(|v| v.is_finite())).ok_or_else(|| {
-                EvalError::Algebraic(format!("singular Jacobian for the unknown at `{}`", self.nets[self.z_net[block[0]]].name))
+                EvalError::Algebraic(format!(
+                    "singular Jacobian for the unknown at `{}`",
+                    self.nets[self.z_net[block[0]]].name
+                ))
             })?;
             ws.zjac_inv.push(inv);
         }
@@ -373,7 +384,10 @@ impl System {
                 break;
             }
             if !max_step.is_finite() {
-                result = Err(EvalError::Algebraic(format!("Newton-Raphson on `{}` diverged", self.nets[self.z_net[worst]].name)));
+                result = Err(EvalError::Algebraic(format!(
+                    "Newton-Raphson on `{}` diverged",
+                    self.nets[self.z_net[worst]].name
+                )));
                 break;
             }
             // A Jacobian that no longer contracts well is refreshed (full Newton from here): the
@@ -442,7 +456,15 @@ impl System {
 
     /// Outputs of the components `comps` at (t, y, d); the other entries of `out` are left as
     /// they are.
-    pub fn outputs_of(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], out: &mut [f64], comps: &[usize]) -> Result<(), EvalError> {
+    pub fn outputs_of(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        y: &[f64],
+        d: &[f64],
+        out: &mut [f64],
+        comps: &[usize],
+    ) -> Result<(), EvalError> {
         self.evaluate_potentials(ws, t, y, d)?;
         let mut dy = std::mem::take(&mut ws.dydt_scratch);
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
@@ -467,7 +489,14 @@ impl System {
     }
 
     /// Zero-crossing functions at (t, y, d).
-    pub fn zero_crossings(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+    pub fn zero_crossings(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        y: &[f64],
+        d: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), EvalError> {
         if self.n_zc == 0 {
             return Ok(());
         }
@@ -516,7 +545,15 @@ impl System {
     }
 
     /// Coloured finite-difference Jacobian of f at (t, y), values in the order of `jac_cols`.
-    pub fn jacobian(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64], f0: &[f64], values: &mut [Vec<f64>]) -> Result<(), EvalError> {
+    pub fn jacobian(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        y: &[f64],
+        d: &[f64],
+        f0: &[f64],
+        values: &mut [Vec<f64>],
+    ) -> Result<(), EvalError> {
         let n = self.n_states();
         let mut yp = y.to_vec();
         let mut fp = vec![0.0; n];

@@ -40,7 +40,11 @@ pub fn figures(sys: &System, run: &Run, release_s: Option<f64>) -> Option<TrainF
     let vehicles: Vec<&str> = sys.output_names.iter().filter_map(|n| n.strip_suffix(".body.s")).collect();
     let mut bodies = Vec::new();
     for v in &vehicles {
-        let (Some(s), Some(vel), Some(m)) = (column(sys, run, &format!("{v}.body.s")), column(sys, run, &format!("{v}.body.v")), column(sys, run, &format!("{v}.body.mass"))) else {
+        let (Some(s), Some(vel), Some(m)) = (
+            column(sys, run, &format!("{v}.body.s")),
+            column(sys, run, &format!("{v}.body.v")),
+            column(sys, run, &format!("{v}.body.mass")),
+        ) else {
             continue;
         };
         bodies.push((s, vel, m[0]));
@@ -71,7 +75,9 @@ pub fn figures(sys: &System, run: &Run, release_s: Option<f64>) -> Option<TrainF
         .filter_map(|n| column(sys, run, n))
         .collect();
     let recharge_time_s = release_s.and_then(|tr| {
-        (0..n).find(|&i| run.times[i] > tr && !aux.is_empty() && aux.iter().all(|a| pa_to_psig(a[i]) >= RECHARGED_PSIG)).map(|i| run.times[i] - tr)
+        (0..n)
+            .find(|&i| run.times[i] > tr && !aux.is_empty() && aux.iter().all(|a| pa_to_psig(a[i]) >= RECHARGED_PSIG))
+            .map(|i| run.times[i] - tr)
     });
     Some(TrainFigures {
         vehicles: bodies.len(),

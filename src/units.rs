@@ -73,21 +73,12 @@ impl Dim {
             (Dim::PRESSURE_RATE, "pressure rate (Pa/s)"),
             (Dim::SPECIFIC_GAS_CONSTANT, "specific gas constant (J/(kg K))"),
         ];
-        known
-            .iter()
-            .find(|(d, _)| *d == self)
-            .map(|(_, n)| n.to_string())
-            .unwrap_or_else(|| {
-                let names = ["m", "kg", "s", "K"];
-                let parts: Vec<String> = self
-                    .0
-                    .iter()
-                    .zip(names)
-                    .filter(|(e, _)| **e != 0)
-                    .map(|(e, n)| format!("{n}^{e}"))
-                    .collect();
-                parts.join(" ")
-            })
+        known.iter().find(|(d, _)| *d == self).map(|(_, n)| n.to_string()).unwrap_or_else(|| {
+            let names = ["m", "kg", "s", "K"];
+            let parts: Vec<String> =
+                self.0.iter().zip(names).filter(|(e, _)| **e != 0).map(|(e, n)| format!("{n}^{e}")).collect();
+            parts.join(" ")
+        })
     }
 
     /// Parse a dimension name used in library files (`pressure`, `area`, ...).
@@ -162,11 +153,8 @@ const ATOMS: &[(&str, f64, Dim)] = &[
 ];
 
 /// Whole units with an offset: value_si = x * factor + offset.
-const GAUGE: &[(&str, f64, f64)] = &[
-    ("psig", PSI_PA, ATMOSPHERE_PA),
-    ("kPag", 1000.0, ATMOSPHERE_PA),
-    ("barg", 1e5, ATMOSPHERE_PA),
-];
+const GAUGE: &[(&str, f64, f64)] =
+    &[("psig", PSI_PA, ATMOSPHERE_PA), ("kPag", 1000.0, ATMOSPHERE_PA), ("barg", 1e5, ATMOSPHERE_PA)];
 
 fn parse_atom(atom: &str) -> Result<(f64, Dim), String> {
     let (name, power) = match atom.find('^') {
@@ -181,10 +169,7 @@ fn parse_atom(atom: &str) -> Result<(f64, Dim), String> {
             }
         }
     };
-    let (_, f, d) = ATOMS
-        .iter()
-        .find(|(n, _, _)| *n == name)
-        .ok_or_else(|| format!("unknown unit `{name}`"))?;
+    let (_, f, d) = ATOMS.iter().find(|(n, _, _)| *n == name).ok_or_else(|| format!("unknown unit `{name}`"))?;
     Ok((f.powi(power as i32), Dim::NONE.mul(*d, power)))
 }
 
@@ -220,15 +205,18 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, String> {
     let split = text
         .char_indices()
         .find(|&(i, c)| {
-            !(c.is_ascii_digit() || c == '.' || c == '-' || c == '+' || ((c == 'e' || c == 'E') && i > 0 && text[i + 1..].starts_with(|n: char| n.is_ascii_digit() || n == '-' || n == '+')))
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '-'
+                || c == '+'
+                || ((c == 'e' || c == 'E')
+                    && i > 0
+                    && text[i + 1..].starts_with(|n: char| n.is_ascii_digit() || n == '-' || n == '+')))
         })
         .map(|(i, _)| i)
         .unwrap_or(text.len());
     let (num, unit) = text.split_at(split);
-    let x: f64 = num
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number followed by a unit"))?;
+    let x: f64 = num.trim().parse().map_err(|_| format!("`{text}` is not a number followed by a unit"))?;
     let unit = unit.trim();
     if unit.is_empty() {
         return Ok(Quantity { si: x, dim: Dim::NONE });

@@ -40,7 +40,8 @@ fn expect_error(cmd: &str, yaml: &str, line: usize, field: Option<&str>, words: 
 }
 
 const TANKS: &str = "name: bad\ncomponents:\n  tank_a: {kind: reservoir, volume: \"40 L\"}\n";
-const LINKS: &str = "  o: {kind: orifice, area: \"1 mm2\"}\nconnections:\n  - [tank_a.port, o.a]\n  - [o.b, tank_b.port]\n";
+const LINKS: &str =
+    "  o: {kind: orifice, area: \"1 mm2\"}\nconnections:\n  - [tank_a.port, o.a]\n  - [o.b, tank_b.port]\n";
 
 /// The test model with `tank_b` written as `tank_b_yaml` (starting on line 4).
 fn with_tank_b(tank_b_yaml: &str) -> String {
@@ -55,33 +56,69 @@ fn yaml_syntax_error() {
 
 #[test]
 fn unknown_component_kind() {
-    let m = expect_error("check", &with_tank_b("  tank_b: {kind: resevoir, volume: \"20 L\"}\n"), 4, Some("components.tank_b.kind"), &["unknown component kind `resevoir`"]);
+    let m = expect_error(
+        "check",
+        &with_tank_b("  tank_b: {kind: resevoir, volume: \"20 L\"}\n"),
+        4,
+        Some("components.tank_b.kind"),
+        &["unknown component kind `resevoir`"],
+    );
     assert!(m.contains("did you mean `reservoir`"), "{m}");
 }
 
 #[test]
 fn missing_parameter() {
-    expect_error("check", &with_tank_b("  tank_b: {kind: reservoir, p0: \"20 psig\"}\n"), 4, Some("components.tank_b"), &["missing parameter `volume`"]);
+    expect_error(
+        "check",
+        &with_tank_b("  tank_b: {kind: reservoir, p0: \"20 psig\"}\n"),
+        4,
+        Some("components.tank_b"),
+        &["missing parameter `volume`"],
+    );
 }
 
 #[test]
 fn mistyped_parameter_list_for_number() {
-    expect_error("check", &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: [20, 30]\n"), 6, Some("components.tank_b.volume"), &["expected a number"]);
+    expect_error(
+        "check",
+        &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: [20, 30]\n"),
+        6,
+        Some("components.tank_b.volume"),
+        &["expected a number"],
+    );
 }
 
 #[test]
 fn mistyped_parameter_text_for_number() {
-    expect_error("check", &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: twenty\n"), 6, Some("components.tank_b.volume"), &["twenty", "not a number"]);
+    expect_error(
+        "check",
+        &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: twenty\n"),
+        6,
+        Some("components.tank_b.volume"),
+        &["twenty", "not a number"],
+    );
 }
 
 #[test]
 fn unit_mismatch() {
-    expect_error("check", &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: \"90 psig\"\n"), 6, Some("components.tank_b.volume"), &["pressure", "expected a volume"]);
+    expect_error(
+        "check",
+        &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: \"90 psig\"\n"),
+        6,
+        Some("components.tank_b.volume"),
+        &["pressure", "expected a volume"],
+    );
 }
 
 #[test]
 fn unknown_unit() {
-    expect_error("check", &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: \"3 furlongs\"\n"), 6, Some("components.tank_b.volume"), &["unknown unit `furlongs`"]);
+    expect_error(
+        "check",
+        &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: \"3 furlongs\"\n"),
+        6,
+        Some("components.tank_b.volume"),
+        &["unknown unit `furlongs`"],
+    );
 }
 
 #[test]
@@ -98,7 +135,13 @@ fn unknown_parameter_name() {
 
 #[test]
 fn unknown_top_level_field() {
-    expect_error("check", &format!("{}sceanrios: {{}}\n", with_tank_b("  tank_b: {kind: reservoir, volume: \"20 L\"}\n")), 9, Some("sceanrios"), &["unknown field `sceanrios`"]);
+    expect_error(
+        "check",
+        &format!("{}sceanrios: {{}}\n", with_tank_b("  tank_b: {kind: reservoir, volume: \"20 L\"}\n")),
+        9,
+        Some("sceanrios"),
+        &["unknown field `sceanrios`"],
+    );
 }
 
 #[test]
@@ -112,7 +155,13 @@ fn dangling_port() {
 #[test]
 fn pneumatic_to_mechanical_port() {
     let y = "name: bad\ncomponents:\n  tank_a: {kind: reservoir, volume: \"40 L\"}\n  atm: {kind: atmosphere}\n  ch: {kind: chamber, initial_volume: \"7.6 cm3\", area: \"0.5 cm2\"}\n  o: {kind: orifice, area: \"1 mm2\"}\nconnections:\n  - [tank_a.port, o.a]\n  - [o.b, ch.port]\n  - [atm.port, ch.stroke]\n";
-    expect_error("check", y, 10, Some("connections[2][1]"), &["cannot connect mechanical port `ch.stroke` to pneumatic port `atm.port`"]);
+    expect_error(
+        "check",
+        y,
+        10,
+        Some("connections[2][1]"),
+        &["cannot connect mechanical port `ch.stroke` to pneumatic port `atm.port`"],
+    );
 }
 
 #[test]
@@ -129,7 +178,13 @@ fn component_that_does_not_exist() {
 
 #[test]
 fn impossible_value_negative_volume() {
-    expect_error("check", &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: \"-20 L\"\n"), 6, Some("components.tank_b.volume"), &["`volume` must be positive"]);
+    expect_error(
+        "check",
+        &with_tank_b("  tank_b:\n    kind: reservoir\n    volume: \"-20 L\"\n"),
+        6,
+        Some("components.tank_b.volume"),
+        &["`volume` must be positive"],
+    );
 }
 
 #[test]
@@ -140,27 +195,48 @@ fn impossible_value_negative_area() {
 
 #[test]
 fn two_owners_of_one_net() {
-    let y = format!("{TANKS}  tank_b: {{kind: reservoir, volume: \"20 L\"}}\nconnections:\n  - [tank_a.port, tank_b.port]\n");
-    expect_error("check", &y, 4, Some("components.tank_b"), &["`tank_a.port` and `tank_b.port` both define the pressure of one net"]);
+    let y = format!(
+        "{TANKS}  tank_b: {{kind: reservoir, volume: \"20 L\"}}\nconnections:\n  - [tank_a.port, tank_b.port]\n"
+    );
+    expect_error(
+        "check",
+        &y,
+        4,
+        Some("components.tank_b"),
+        &["`tank_a.port` and `tank_b.port` both define the pressure of one net"],
+    );
 }
 
 const SCENARIO_BAD_TARGET: &str = "name: bad\ncomponents:\n  tank_a: {kind: reservoir, volume: \"40 L\"}\n  tank_b: {kind: reservoir, volume: \"20 L\"}\n  o: {kind: orifice, area: \"1 mm2\"}\nconnections:\n  - [tank_a.port, o.a]\n  - [o.b, tank_b.port]\nscenarios:\n  default:\n    duration: \"2 s\"\n    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n";
 
 #[test]
 fn scenario_event_targets_missing_state_on_run() {
-    let m = expect_error("run", SCENARIO_BAD_TARGET, 14, Some("scenarios.default.events[0].set.o.shut"), &["`o.shut` is not a settable state", "o.open"]);
+    let m = expect_error(
+        "run",
+        SCENARIO_BAD_TARGET,
+        14,
+        Some("scenarios.default.events[0].set.o.shut"),
+        &["`o.shut` is not a settable state", "o.open"],
+    );
     assert!(m.contains("did you mean `o.open`") || m.contains("settable: o.open"), "{m}");
 }
 
 #[test]
 fn scenario_event_targets_missing_state_on_check() {
     // `check` validates the scenarios too, without running
-    expect_error("check", SCENARIO_BAD_TARGET, 14, Some("scenarios.default.events[0].set.o.shut"), &["`o.shut` is not a settable state"]);
+    expect_error(
+        "check",
+        SCENARIO_BAD_TARGET,
+        14,
+        Some("scenarios.default.events[0].set.o.shut"),
+        &["`o.shut` is not a settable state"],
+    );
 }
 
 #[test]
 fn scenario_until_names_missing_output() {
-    let y = SCENARIO_BAD_TARGET.replace("    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n", "    until: \"tank_c.p > 2 psig\"\n");
+    let y = SCENARIO_BAD_TARGET
+        .replace("    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n", "    until: \"tank_c.p > 2 psig\"\n");
     expect_error("check", &y, 12, Some("scenarios.default.until"), &["`tank_c.p` is not an output"]);
 }
 
@@ -234,7 +310,10 @@ fn model_file_not_found() {
 fn unknown_scenario_name() {
     let dir = tempfile::tempdir().unwrap();
     let model = common::repo("models/two_reservoirs.yaml");
-    let out = consist(&["run", model.to_str().unwrap(), "--scenario", "nope", "--out", dir.path().to_str().unwrap()], dir.path());
+    let out = consist(
+        &["run", model.to_str().unwrap(), "--scenario", "nope", "--out", dir.path().to_str().unwrap()],
+        dir.path(),
+    );
     let msg = String::from_utf8_lossy(&out.stderr).trim_end().to_string();
     assert!(out.status.code().is_some_and(|c| c != 0 && c != 101), "{msg}");
     assert_eq!(msg.lines().count(), 1, "{msg}");
@@ -281,7 +360,10 @@ scenarios:
 
 #[test]
 fn scenario_record_pattern_matching_nothing() {
-    let y = SCENARIO_BAD_TARGET.replace("    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n", "    record: [\"tank_*.p\", \"tank_c.*\"]\n");
+    let y = SCENARIO_BAD_TARGET.replace(
+        "    events:\n      - at: \"1 s\"\n        set: {o.shut: 0}\n",
+        "    record: [\"tank_*.p\", \"tank_c.*\"]\n",
+    );
     expect_error("check", &y, 12, Some("scenarios.default.record[1]"), &["`tank_c.*` matches no output"]);
 }
 

@@ -95,7 +95,10 @@ fn stroke_and_force_at_held_pressures() {
         assert!((pc - ps).abs() < 1e-5 * ps, "t = {t}: cylinder {pc} Pa has not reached supply {ps} Pa");
         let (uc, fc, rc) = (at(&run, &u, t), at(&run, &fp, t), at(&run, &fr, t));
         let (ue, fe) = (stroke_eq19(ps), force_eq18(ps));
-        println!("{g:5.1} psig: stroke {:.5} m (eq. 19: {:.5}), piston force {:.1} N (eq. 18: {:.1}), retarding {:.1} N", uc, ue, fc, fe, rc);
+        println!(
+            "{g:5.1} psig: stroke {:.5} m (eq. 19: {:.5}), piston force {:.1} N (eq. 18: {:.1}), retarding {:.1} N",
+            uc, ue, fc, fe, rc
+        );
         worst_u = worst_u.max((uc - ue).abs() / u_con());
         worst_f = worst_f.max((fc - fe).abs() / force_eq18(psig(64.0)));
         assert!((uc - ue).abs() <= 1e-5 * u_con(), "stroke at {g} psig: {uc} vs {ue}");

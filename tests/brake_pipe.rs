@@ -33,11 +33,7 @@ fn run_yaml(yaml: &str) -> (System, Run) {
 fn nodal_pressures(sys: &System, run: &Run, nodes: usize, k: usize) -> Vec<f64> {
     (0..nodes)
         .map(|i| {
-            let j = sys
-                .state_names
-                .iter()
-                .position(|n| *n == format!("pipe.p[{i}]"))
-                .expect("state pipe.p[i]");
+            let j = sys.state_names.iter().position(|n| *n == format!("pipe.p[{i}]")).expect("state pipe.p[i]");
             run.states[k][j]
         })
         .collect()
@@ -137,16 +133,20 @@ scenarios:
         "closed pipe + reservoir: worst relative mass drift {worst:.2e}, tank gained {tank_gain:.4} kg, pipe end_b {:.0} Pa",
         p_end[n_el]
     );
-    assert!(
-        tank_gain > 0.05,
-        "the reservoir should have filled from the pipe (gained {tank_gain} kg)"
-    );
+    assert!(tank_gain > 0.05, "the reservoir should have filled from the pipe (gained {tank_gain} kg)");
     assert!(worst < 1e-6, "total air mass drifted by {worst:e} relative");
 }
 
 /// The far-end pressure of a pipe vented at `end_a` through a `vent_area` orifice, `end_b`
 /// plugged; returns (times, p_end_b).
-fn vented_pipe(length: f64, n_el: usize, friction: f64, vent_area_cm2: f64, duration: f64, extra: &str) -> (Vec<f64>, Vec<f64>) {
+fn vented_pipe(
+    length: f64,
+    n_el: usize,
+    friction: f64,
+    vent_area_cm2: f64,
+    duration: f64,
+    extra: &str,
+) -> (Vec<f64>, Vec<f64>) {
     let (sys, run) = run_yaml(&format!(
         r#"
 name: vented_pipe
@@ -184,10 +184,7 @@ fn frictionless_wave_travels_at_the_isothermal_sound_speed() {
         let t_arr = arrival(&t, &p_b);
         let expected = length / c;
         let err = (t_arr - expected) / expected;
-        eprintln!(
-            "frictionless{extra}: arrival {t_arr:.4} s, L/c = {expected:.4} s, error {:+.4} %",
-            100.0 * err
-        );
+        eprintln!("frictionless{extra}: arrival {t_arr:.4} s, L/c = {expected:.4} s, error {:+.4} %", 100.0 * err);
         assert!(err.abs() < 0.10, "arrival {t_arr} s vs L/c {expected} s");
         // Before the wave can have arrived the far end is undisturbed.
         let k = t.iter().position(|&x| x > 0.8 * expected).unwrap();
@@ -226,10 +223,7 @@ scenarios:
     let last = run.times.len() - 1;
     let m_in = run.output(&sys, "feed.flow").unwrap()[last];
     let m_out = run.output(&sys, "exit.flow").unwrap()[last];
-    assert!(
-        ((m_in - m_out) / m_out).abs() < 1e-3,
-        "not steady: in {m_in} kg/s, out {m_out} kg/s"
-    );
+    assert!(((m_in - m_out) / m_out).abs() < 1e-3, "not steady: in {m_in} kg/s, out {m_out} kg/s");
     let p = nodal_pressures(&sys, &run, n_el + 1, last);
     let (i, j) = (n_el / 4, 3 * n_el / 4);
     let dx = length / n_el as f64;
@@ -401,16 +395,8 @@ scenarios:
     assert!(mean > set - psi && mean < set + 0.5 * psi, "mean pipe pressure {} psig", psig(mean));
     assert!(p_b[last] > set - psi, "far end only {} psig", psig(p_b[last]));
     assert!(max_a < set + 0.5 * psi, "head end overshoot to {} psig", psig(max_a));
-    assert!(
-        flow[last].abs() < 1e-9,
-        "the feed valve should be lapped (closed), flow {} kg/s",
-        flow[last]
-    );
-    assert!(
-        flow[0] > 0.05,
-        "the feed valve should open wide on a 20 psi reduction, flow {} kg/s",
-        flow[0]
-    );
+    assert!(flow[last].abs() < 1e-9, "the feed valve should be lapped (closed), flow {} kg/s", flow[last]);
+    assert!(flow[0] > 0.05, "the feed valve should open wide on a 20 psi reduction, flow {} kg/s", flow[0]);
 }
 
 /// Invalid parameters are reported with the parameter's name.
@@ -467,7 +453,8 @@ fn haaland_matches_colebrook_white() {
     let f = haaland_friction_factor(1e5, 0.045 / 32.46);
     assert!((f - 0.0232).abs() < 0.0005, "{f}");
     for re in [2000.0, 4000.0] {
-        let (lo, hi) = (haaland_friction_factor(re * (1.0 - 1e-9), 1e-3), haaland_friction_factor(re * (1.0 + 1e-9), 1e-3));
+        let (lo, hi) =
+            (haaland_friction_factor(re * (1.0 - 1e-9), 1e-3), haaland_friction_factor(re * (1.0 + 1e-9), 1e-3));
         assert!((lo / hi - 1.0).abs() < 1e-6, "jump at Re {re}: {lo} vs {hi}");
     }
 }

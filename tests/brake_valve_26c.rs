@@ -30,13 +30,19 @@ fn target_psig(position: f64) -> f64 {
     match position {
         x if x >= 4.0 => 0.0,
         x if x >= 2.0 => RELEASE_PSIG - FULL_REDUCTION_PSI,
-        x if x >= 1.0 => RELEASE_PSIG - MINIMUM_REDUCTION_PSI - (x - 1.0) * (FULL_REDUCTION_PSI - MINIMUM_REDUCTION_PSI),
+        x if x >= 1.0 => {
+            RELEASE_PSIG - MINIMUM_REDUCTION_PSI - (x - 1.0) * (FULL_REDUCTION_PSI - MINIMUM_REDUCTION_PSI)
+        }
         _ => RELEASE_PSIG,
     }
 }
 
 /// The 26C on a closed lumped pipe (plus `extra` components/connections), with `scenarios`.
-fn lumped(extra_components: &str, extra_connections: &str, scenarios: &str) -> (TempModel, consist::model::FlatModel, System) {
+fn lumped(
+    extra_components: &str,
+    extra_connections: &str,
+    scenarios: &str,
+) -> (TempModel, consist::model::FlatModel, System) {
     let yaml = format!(
         r#"
 name: b26c_lumped
@@ -149,7 +155,8 @@ fn relay_valve_holds_a_leaking_pipe_with_its_proportional_droop() {
     );
     let run = simulate(&sys, &scenario(&flat, "default"));
     let last = |n: &str| *series(&run, &sys, n).last().unwrap();
-    let (er, chamber, pipe) = (last("brake_valve.equalizing_reservoir.p"), last("brake_valve.relay_chamber.p"), last("pipe.p"));
+    let (er, chamber, pipe) =
+        (last("brake_valve.equalizing_reservoir.p"), last("brake_valve.relay_chamber.p"), last("pipe.p"));
     let leak = a3_reference(leak_m2, pipe, PA);
     let full_open = a3_reference(RELAY_SUPPLY_M2, psig(MAIN_RESERVOIR_PSIG), chamber);
     let droop_ref = RELAY_BAND_PSI * PSI * leak / full_open;
@@ -189,7 +196,9 @@ fn emergency_blows_the_pipe_down_through_the_vent_alone() {
     let t5 = first_time_below(&run, &pipe, psig(5.0), 1.0) - 1.0;
     let er = series(&run, &sys, "brake_valve.equalizing_reservoir.p");
     let t_er = first_time_below(&run, &er, psig(1.0), 1.0) - 1.0;
-    println!("500 L pipe: 90 -> 5 psig in {t5:.2} s; ER below 1 psig after {t_er:.2} s; worst deviation {worst:.4} psi");
+    println!(
+        "500 L pipe: 90 -> 5 psig in {t5:.2} s; ER below 1 psig after {t_er:.2} s; worst deviation {worst:.4} psi"
+    );
     assert!(worst < 0.05, "pipe deviates from the vent blow-down by {worst:.4} psi");
     // TM 55-2210-224-34: the ER falls to zero in 3 to 5 s
     assert!((3.0..=5.0).contains(&t_er), "ER reached 1 psig after {t_er:.2} s");
@@ -228,8 +237,11 @@ fn flows_balance_the_masses_of_er_chamber_and_pipe() {
         s("brake_valve.relay_valve.exhaust_flow"),
     );
     let net: Vec<f64> = (0..run.times.len()).map(|k| reg_in[k] - reg_out[k] + relay_in[k] - relay_out[k]).collect();
-    let gross: Vec<f64> = (0..run.times.len()).map(|k| reg_in[k].abs() + reg_out[k].abs() + relay_in[k].abs() + relay_out[k].abs()).collect();
-    let masses: Vec<Vec<f64>> = ["brake_valve.equalizing_reservoir.m", "brake_valve.relay_chamber.m", "pipe.m"].iter().map(|n| s(n)).collect();
+    let gross: Vec<f64> = (0..run.times.len())
+        .map(|k| reg_in[k].abs() + reg_out[k].abs() + relay_in[k].abs() + relay_out[k].abs())
+        .collect();
+    let masses: Vec<Vec<f64>> =
+        ["brake_valve.equalizing_reservoir.m", "brake_valve.relay_chamber.m", "pipe.m"].iter().map(|n| s(n)).collect();
     let stored = |k: usize| masses.iter().map(|m| m[k] - m[0]).sum::<f64>();
     // cumulative trapezoid of the net inflow against the stored mass, at every sample
     let (mut through, mut moved, mut worst, mut swing): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
@@ -248,9 +260,25 @@ fn flows_balance_the_masses_of_er_chamber_and_pipe() {
 #[test]
 fn handle_positions_snap_onto_the_quadrant() {
     // commanded -> expected, from the documented quantisation
-    let cases = [(-3.0, 0.0), (0.3, 0.0), (0.7, 1.0), (1.25, 1.25), (2.2, 2.0), (2.7, 3.0), (3.6, 4.0), (4.4, 4.0), (4.6, 5.0), (17.0, 5.0)];
-    let events: String = cases.iter().enumerate().map(|(k, (x, _))| format!("      - {{at: \"{}.5 s\", set: {{brake_valve.handle.position: {x}}}}}\n", k + 1)).collect();
-    let (_m, flat, sys) = lumped("", "", &format!("  default:\n    duration: \"12 s\"\n    sample: \"0.5 s\"\n    events:\n{events}"));
+    let cases = [
+        (-3.0, 0.0),
+        (0.3, 0.0),
+        (0.7, 1.0),
+        (1.25, 1.25),
+        (2.2, 2.0),
+        (2.7, 3.0),
+        (3.6, 4.0),
+        (4.4, 4.0),
+        (4.6, 5.0),
+        (17.0, 5.0),
+    ];
+    let events: String = cases
+        .iter()
+        .enumerate()
+        .map(|(k, (x, _))| format!("      - {{at: \"{}.5 s\", set: {{brake_valve.handle.position: {x}}}}}\n", k + 1))
+        .collect();
+    let (_m, flat, sys) =
+        lumped("", "", &format!("  default:\n    duration: \"12 s\"\n    sample: \"0.5 s\"\n    events:\n{events}"));
     let run = simulate(&sys, &scenario(&flat, "default"));
     let di = sys.discrete_names.iter().position(|n| n == "brake_valve.handle.position").unwrap();
     let target = series(&run, &sys, "brake_valve.handle.target");
@@ -276,7 +304,10 @@ components:
   handle: {kind: automatic_brake_handle, minimum_reduction: "10 psi", full_service_reduction: "6 psi"}
 "#,
     );
-    let err = consist::load_system(&m.path).err().expect("a full-service reduction below the minimum must be refused").to_string();
+    let err = consist::load_system(&m.path)
+        .err()
+        .expect("a full-service reduction below the minimum must be refused")
+        .to_string();
     println!("{err}");
     assert!(err.contains("full_service_reduction") && err.contains("minimum_reduction"), "{err}");
 }
@@ -285,7 +316,11 @@ components:
 fn repository_model_applies_and_recharges_7500_ft_of_pipe() {
     let (flat, sys) = load(&repo("models/brake_valve_26c.yaml"));
     let run = simulate(&sys, &scenario(&flat, "default"));
-    let (a, b, er) = (series(&run, &sys, "pipe.p_end_a"), series(&run, &sys, "pipe.p_end_b"), series(&run, &sys, "brake_valve.equalizing_reservoir.p"));
+    let (a, b, er) = (
+        series(&run, &sys, "pipe.p_end_a"),
+        series(&run, &sys, "pipe.p_end_b"),
+        series(&run, &sys, "brake_valve.equalizing_reservoir.p"),
+    );
     // full service from 20 s to 180 s: by the end of it the whole pipe follows the ER
     let at_psig = |v: &[f64], t: f64| to_psig(at(&run, v, t));
     println!(

@@ -84,16 +84,24 @@ fn ecp_car_stops_on_its_brake_force_and_energy_budget() {
     let s = run.output(&sys, "car.body.s").unwrap();
     let f_brake = run.output(&sys, "car.brake.brake_cylinder.retarding_force").unwrap();
     let power = |i: usize| ((f_brake[i] + a) * (v[i] / v_eps).tanh() + b * v[i] + c * v[i] * v[i].abs()) * v[i];
-    let work: f64 = (1..run.times.len()).map(|i| 0.5 * (power(i - 1) + power(i)) * (run.times[i] - run.times[i - 1])).sum();
+    let work: f64 =
+        (1..run.times.len()).map(|i| 0.5 * (power(i - 1) + power(i)) * (run.times[i] - run.times[i - 1])).sum();
     let end = run.times.len() - 1;
     let kinetic = 0.5 * mass * (v0 * v0 - v[end] * v[end]);
-    assert!((work / kinetic - 1.0).abs() < 2e-3, "brake + resistance work {work:.4e} J, kinetic energy lost {kinetic:.4e} J");
+    assert!(
+        (work / kinetic - 1.0).abs() < 2e-3,
+        "brake + resistance work {work:.4e} J, kinetic energy lost {kinetic:.4e} J"
+    );
     // Bounds: the final brake force (about 44 kN, SPEC section 4) at the command and no
     // resistance would stop it in 5 s x v0 + m v0^2 / 2F; the build-up only lengthens that, the
     // resistance only shortens it.
     let f = f_brake[end];
     assert!((f - 44_000.0).abs() < 1_000.0, "full-service retarding force {f:.0} N");
     let kinematic = v0 * sc.commands[0].at_s + mass * v0 * v0 / (2.0 * f);
-    assert!(s[end] > kinematic - 50.0 && s[end] < kinematic + v0 * 5.0, "stopped in {:.1} m; at once with no resistance {kinematic:.1} m", s[end]);
+    assert!(
+        s[end] > kinematic - 50.0 && s[end] < kinematic + v0 * 5.0,
+        "stopped in {:.1} m; at once with no resistance {kinematic:.1} m",
+        s[end]
+    );
     println!("single ECP car: stopped in {:.1} m after {:.1} s; brake {f:.0} N", s[end], run.times[end]);
 }

@@ -52,12 +52,14 @@ fn run_writes_timeseries_and_summary() {
     assert_eq!(rows[0][0], 0.0);
     assert!((rows.last().unwrap()[0] - 120.0).abs() < 1e-9);
     assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "time increases");
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    let col =
+        |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
     let (ia, ib) = (col("tank_a.p"), col("tank_b.p"));
     assert!((rows[0][ia] - psig(90.0)).abs() < 1.0 && (rows[0][ib] - PA).abs() < 1e-3);
 
     // summary.json
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
     for key in ["t_end_s", "steps", "wall_time_s", "n_states"] {
         assert!(summary.get(key).is_some_and(|v| v.is_number()), "summary.json lacks numeric `{key}`: {summary}");
     }
@@ -68,7 +70,12 @@ fn run_writes_timeseries_and_summary() {
     // the final pressures equalise to (P1 V1 + P2 V2) / (V1 + V2)
     let p_eq = (psig(90.0) * 0.040 + PA * 0.020) / 0.060;
     let last = rows.last().unwrap();
-    for (name, v) in [("tank_a.p", last[ia]), ("tank_b.p", last[ib]), ("tank_a.p", summary["final_outputs"]["tank_a.p"].as_f64().unwrap()), ("tank_b.p", summary["final_outputs"]["tank_b.p"].as_f64().unwrap())] {
+    for (name, v) in [
+        ("tank_a.p", last[ia]),
+        ("tank_b.p", last[ib]),
+        ("tank_a.p", summary["final_outputs"]["tank_a.p"].as_f64().unwrap()),
+        ("tank_b.p", summary["final_outputs"]["tank_b.p"].as_f64().unwrap()),
+    ] {
         let e = (v - p_eq).abs() / p_eq;
         println!("{name}: {v:.2} Pa vs {p_eq:.2} Pa, relative error {e:.2e}");
         // Equalised by 120 s: the remaining difference is the integrator's tolerance.
@@ -97,14 +104,19 @@ fn compare_writes_both_runs_side_by_side() {
         .output()
         .unwrap();
     assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
-    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     let psig = |x: f64| x * 6894.757 + 101_325.0;
     let expected_b = (psig(90.0) * 40.0 + psig(30.0) * 20.0) / 60.0;
     let rows = doc["final_outputs"].as_array().unwrap();
     let tank_b = rows.iter().find(|r| r["output"] == "tank_b.p").unwrap();
     assert!((tank_b["b"].as_f64().unwrap() / expected_b - 1.0).abs() < 1e-3, "{tank_b}");
     assert!(tank_b["a"].as_f64().unwrap() < tank_b["b"].as_f64().unwrap());
-    assert!(out.join("compare_pressures.svg").is_file() && out.join("a/timeseries.csv").is_file() && out.join("b/summary.json").is_file());
+    assert!(
+        out.join("compare_pressures.svg").is_file()
+            && out.join("a/timeseries.csv").is_file()
+            && out.join("b/summary.json").is_file()
+    );
 }
 
 /// A scenario's `record:` list keeps only the outputs it names (`*` for any text).

@@ -73,14 +73,29 @@ fn reduction_applies_then_laps_at_the_pipe_pressure() {
     let aux_over_pipe = (out(&run, &sys, "car.auxiliary_reservoir.p", i1) - out(&run, &sys, "pipe.p", i1)) / PSI;
     assert!((0.0..=0.3 + 1e-6).contains(&aux_over_pipe), "lapped with aux - pipe = {aux_over_pipe:.3} psi");
 
-    let quick_service: f64 = (i0..i1).map(|i| 0.5 * (out(&run, &sys, "car.control_valve.pipe_flow", i) + out(&run, &sys, "car.control_valve.pipe_flow", i + 1)) * (run.times[i + 1] - run.times[i])).sum();
-    let aux_lost = state(&run, &sys, "car.auxiliary_reservoir.m", i0) - state(&run, &sys, "car.auxiliary_reservoir.m", i1);
+    let quick_service: f64 = (i0..i1)
+        .map(|i| {
+            0.5 * (out(&run, &sys, "car.control_valve.pipe_flow", i)
+                + out(&run, &sys, "car.control_valve.pipe_flow", i + 1))
+                * (run.times[i + 1] - run.times[i])
+        })
+        .sum();
+    let aux_lost =
+        state(&run, &sys, "car.auxiliary_reservoir.m", i0) - state(&run, &sys, "car.auxiliary_reservoir.m", i1);
     let cylinder_gain = state(&run, &sys, "car.brake_cylinder.m", i1) - state(&run, &sys, "car.brake_cylinder.m", i0);
     assert!(quick_service > 0.0, "no quick service");
-    assert!((cylinder_gain - aux_lost - quick_service).abs() < 2e-3 * cylinder_gain, "cylinder gained {cylinder_gain:.5} kg, reservoir lost {aux_lost:.5} kg, quick service {quick_service:.5} kg");
+    assert!(
+        (cylinder_gain - aux_lost - quick_service).abs() < 2e-3 * cylinder_gain,
+        "cylinder gained {cylinder_gain:.5} kg, reservoir lost {aux_lost:.5} kg, quick service {quick_service:.5} kg"
+    );
     let expected = cylinder_pressure(state(&run, &sys, "car.brake_cylinder.m", i1));
     let p = out(&run, &sys, "car.brake_cylinder.p", i1);
-    assert!((p - expected).abs() < 0.01 * PSI, "cylinder {:.3} psig, its mass gives {:.3} psig", (p - PA) / PSI, (expected - PA) / PSI);
+    assert!(
+        (p - expected).abs() < 0.01 * PSI,
+        "cylinder {:.3} psig, its mass gives {:.3} psig",
+        (p - PA) / PSI,
+        (expected - PA) / PSI
+    );
     // Lap holds: nothing moves for the rest of the step.
     let i2 = at(&run, 34.9);
     for name in ["car.auxiliary_reservoir.m", "car.brake_cylinder.m", "car.emergency_reservoir.m"] {
@@ -120,7 +135,13 @@ fn full_service_equalises_reservoir_and_cylinder() {
     let equalised = (lo - PA) / PSI;
     // The same with the quick-service air the valve drew from the pipe (integrated from its
     // `pipe_flow` output): reservoir and cylinder at one pressure holding all that air.
-    let quick_service: f64 = (1..run.times.len()).map(|i| 0.5 * (out(&run, &sys, "car.control_valve.pipe_flow", i - 1) + out(&run, &sys, "car.control_valve.pipe_flow", i)) * (run.times[i] - run.times[i - 1])).sum();
+    let quick_service: f64 = (1..run.times.len())
+        .map(|i| {
+            0.5 * (out(&run, &sys, "car.control_valve.pipe_flow", i - 1)
+                + out(&run, &sys, "car.control_valve.pipe_flow", i))
+                * (run.times[i] - run.times[i - 1])
+        })
+        .sum();
     let m1 = m0 + quick_service;
     let (mut lo, mut hi) = (PA, psig(90.0));
     for _ in 0..100 {
@@ -132,7 +153,10 @@ fn full_service_equalises_reservoir_and_cylinder() {
         }
     }
     let with_quick_service = (lo - PA) / PSI;
-    assert!((p - with_quick_service).abs() < 0.05, "full service {p:.2} psig; the mass balance with quick service gives {with_quick_service:.2}");
+    assert!(
+        (p - with_quick_service).abs() < 0.05,
+        "full service {p:.2} psig; the mass balance with quick service gives {with_quick_service:.2}"
+    );
     // Quick service adds pipe air only while the cylinder is below its 10 psig limit, so it can
     // raise the equalisation above the thesis's (no quick service) by at most that cylinder air
     // spread over reservoir and cylinder.
@@ -160,7 +184,12 @@ fn emergency_feeds_both_reservoirs_to_the_cylinder() {
     let ie = at(&run, 5.1);
     let names = ["car.auxiliary_reservoir.m", "car.emergency_reservoir.m", "car.brake_cylinder.m"];
     let total = |i: usize| names.iter().map(|n| state(&run, &sys, n, i)).sum::<f64>();
-    assert!((total(i1) - total(ie)).abs() < 1e-9 * total(ie), "air in reservoirs + cylinder {} -> {}", total(ie), total(i1));
+    assert!(
+        (total(i1) - total(ie)).abs() < 1e-9 * total(ie),
+        "air in reservoirs + cylinder {} -> {}",
+        total(ie),
+        total(i1)
+    );
     assert!(total(ie) - total(i0) < 1e-4 * total(i0), "more than quick service's air before the trip");
     let p = (out(&run, &sys, "car.brake_cylinder.p", i1) - PA) / PSI;
     assert!((p - 76.8).abs() <= 2.0, "emergency cylinder {p:.2} psig");
@@ -187,7 +216,11 @@ fn emergency_needs_a_fall_faster_than_15_psi_per_second() {
         // 20 psi down in 0.01 s steps.
         let mut sc = base.clone();
         sc.commands = (1..=(20.0 / rate / 0.01).round() as usize)
-            .map(|k| Command { at_s: 1.0 + k as f64 * 0.01, value: psig(90.0 - rate * k as f64 * 0.01), ..template.clone() })
+            .map(|k| Command {
+                at_s: 1.0 + k as f64 * 0.01,
+                value: psig(90.0 - rate * k as f64 * 0.01),
+                ..template.clone()
+            })
             .collect();
         sc.duration_s = 5.0;
         let run = simulate(&sys, &sc);

@@ -29,7 +29,12 @@ fn full_service_runs_down_the_rack_and_releases() {
         let onset = onset.unwrap_or_else(|| panic!("car {car} never applied"));
         // Distance from the brake valve (pipe end a) to the car's tap: 75 ft + 150 ft per car.
         let x = (75.0 + 150.0 * car as f64) * 0.3048;
-        assert!(onset - t_apply >= x / c - sample, "car {car} applied {:.2} s after the handle moved, before a sound wave could arrive ({:.2} s)", onset - t_apply, x / c);
+        assert!(
+            onset - t_apply >= x / c - sample,
+            "car {car} applied {:.2} s after the handle moved, before a sound wave could arrive ({:.2} s)",
+            onset - t_apply,
+            x / c
+        );
         onsets.push((x, onset));
     }
     let (first, last) = (onsets[0], onsets[49]);
@@ -67,7 +72,12 @@ fn emergency_runs_down_the_rack_by_quick_action() {
         let trip = run.times.iter().zip(&run.discrete).find(|(_, d)| d[k] == EMERGENCY).map(|(t, _)| *t);
         let trip = trip.unwrap_or_else(|| panic!("car {car} never went to emergency"));
         let x = (75.0 + 150.0 * car as f64) * 0.3048;
-        assert!(trip - t_cmd >= x / c - sample, "car {car} tripped {:.3} s after the command, ahead of sound ({:.3} s)", trip - t_cmd, x / c);
+        assert!(
+            trip - t_cmd >= x / c - sample,
+            "car {car} tripped {:.3} s after the command, ahead of sound ({:.3} s)",
+            trip - t_cmd,
+            x / c
+        );
         trips.push((x, trip));
     }
     let speed = (trips[49].0 - trips[0].0) / (trips[49].1 - trips[0].1);

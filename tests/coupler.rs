@@ -108,7 +108,12 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 fn static_curve_matches_the_breakpoints_slack_and_solid_stiffness() {
     let u = 0.25;
     let slack = 0.5 * IN;
-    let gear = (find_kind("draft_gear").unwrap().build)(&gear_params(&[("unloading_ratio", u), ("slack", slack), ("static_friction_ratio", 1.3)])).unwrap();
+    let gear = (find_kind("draft_gear").unwrap().build)(&gear_params(&[
+        ("unloading_ratio", u),
+        ("slack", slack),
+        ("static_friction_ratio", 1.3),
+    ]))
+    .unwrap();
     let s0 = SLACK_STIFFNESS * slack;
     // Loading fast (rate 1 m/s: tanh = 1, kinetic friction): the loading curve, in draft and buff.
     for &(x, f) in &CURVE[1..] {
@@ -175,8 +180,12 @@ fn series_nodes_balance_forces_and_stiffnesses_add_in_series() {
     for delta in [0.5 * IN, 1.5 * IN, 2.5 * IN, 4.0 * IN, 6.0 * IN, 7.5 * IN, 9.0 * IN] {
         let o = at(delta);
         let (ff, fk, fr) = (o("coupler.front_gear.force"), o("coupler.knuckle.force"), o("coupler.rear_gear.force"));
-        assert!((ff - fk).abs() < 1e-6 * ff.abs().max(1.0) && (fr - fk).abs() < 1e-6 * ff.abs().max(1.0), "at {delta} m: forces {ff}, {fk}, {fr}");
-        let sum = o("coupler.front_gear.deflection") + o("coupler.knuckle.deflection") + o("coupler.rear_gear.deflection");
+        assert!(
+            (ff - fk).abs() < 1e-6 * ff.abs().max(1.0) && (fr - fk).abs() < 1e-6 * ff.abs().max(1.0),
+            "at {delta} m: forces {ff}, {fk}, {fr}"
+        );
+        let sum =
+            o("coupler.front_gear.deflection") + o("coupler.knuckle.deflection") + o("coupler.rear_gear.deflection");
         assert!((sum - delta).abs() < 1e-12, "deflections add to {sum}, not {delta}");
         // Each gear is on its loading curve at its own deflection.
         let dg = o("coupler.front_gear.deflection");
@@ -200,7 +209,11 @@ fn series_nodes_balance_forces_and_stiffnesses_add_in_series() {
     assert!(close(k, expected, 1e-4), "series stiffness {k:.4e} N/m, expected {expected:.4e} N/m");
     // In the slack (both gears within their 0.5 in): still a solution, only the k_s-sized force.
     let o = at(0.5 * IN);
-    assert!(o("coupler.front_gear.force").abs() < SLACK_STIFFNESS * IN, "slack force {}", o("coupler.front_gear.force"));
+    assert!(
+        o("coupler.front_gear.force").abs() < SLACK_STIFFNESS * IN,
+        "slack force {}",
+        o("coupler.front_gear.force")
+    );
 }
 
 fn run_model(path: &std::path::Path) -> (consist::system::System, consist::solver::Run) {
@@ -219,11 +232,21 @@ fn momentum_is_conserved_and_the_bodies_receive_the_coupler_force() {
     // Exact but for the knuckle nodes' Newton tolerance (1e-9 m, src/compiler.rs): forces at a
     // node balance to under a newton, 1e-5 of the peak force.
     assert!(worst < 1e-6, "momentum drifts by {worst:.2e} of m v0");
-    let (ff, cf, cr) = (series(&run, &sys, "coupler.front_gear.force"), series(&run, &sys, "front_car.coupler_force"), series(&run, &sys, "rear_car.coupler_force"));
+    let (ff, cf, cr) = (
+        series(&run, &sys, "coupler.front_gear.force"),
+        series(&run, &sys, "front_car.coupler_force"),
+        series(&run, &sys, "rear_car.coupler_force"),
+    );
     for k in 0..ff.len() {
         // The rear body gets the rear gear's force, equal to the front gear's up to the nodes'
         // force balance (Newton to 1e-9 m: under a newton on the stiffest element).
-        assert!((cf[k] + ff[k]).abs() <= 1e-6 * ff[k].abs().max(1.0) && (cr[k] - ff[k]).abs() <= 1.0 + 1e-6 * ff[k].abs(), "sample {k}: {} {} {}", ff[k], cf[k], cr[k]);
+        assert!(
+            (cf[k] + ff[k]).abs() <= 1e-6 * ff[k].abs().max(1.0) && (cr[k] - ff[k]).abs() <= 1.0 + 1e-6 * ff[k].abs(),
+            "sample {k}: {} {} {}",
+            ff[k],
+            cf[k],
+            cr[k]
+        );
     }
     // The run-out did happen: a draft force of the order of the gear's curve.
     let fmax = ff.iter().cloned().fold(0.0, f64::max);
@@ -241,7 +264,10 @@ fn kinetic_energy_lost_equals_the_hysteresis_work_and_the_peak_travel_the_energy
     let work: f64 = (0..n).map(|k| 0.5 * (f[k] + f[k + 1]) * ((sf[k + 1] - sr[k + 1]) - (sf[k] - sr[k]))).sum();
     let lost = ke(0) - ke(n);
     eprintln!("kinetic energy lost {lost:.1} J, coupler work {work:.1} J");
-    assert!((lost - work).abs() < 2e-3 * lost, "kinetic energy lost {lost:.1} J, work of the coupler force {work:.1} J");
+    assert!(
+        (lost - work).abs() < 2e-3 * lost,
+        "kinetic energy lost {lost:.1} J, work of the coupler force {work:.1} J"
+    );
     // The hysteresis dissipated most of the relative kinetic energy (m v0^2 / 4 = 32.4 kJ).
     let relative = 0.25 * MASS * 1.0;
     assert!(lost > 0.8 * relative, "only {lost:.0} J of {relative:.0} J dissipated");
@@ -276,7 +302,11 @@ fn without_hysteresis_kinetic_plus_spring_energy_is_conserved() {
     );
     let (sys, run) = run_model(&m.path);
     let (vf, vr) = (series(&run, &sys, "front_car.v"), series(&run, &sys, "rear_car.v"));
-    let (g1, g2, kn) = (series(&run, &sys, "coupler.front_gear.deflection"), series(&run, &sys, "coupler.rear_gear.deflection"), series(&run, &sys, "coupler.knuckle.deflection"));
+    let (g1, g2, kn) = (
+        series(&run, &sys, "coupler.front_gear.deflection"),
+        series(&run, &sys, "coupler.rear_gear.deflection"),
+        series(&run, &sys, "coupler.knuckle.deflection"),
+    );
     let e0 = 0.5 * MASS;
     let mut worst: f64 = 0.0;
     let mut peak: f64 = 0.0;
@@ -286,14 +316,16 @@ fn without_hysteresis_kinetic_plus_spring_energy_is_conserved() {
         worst = worst.max((kinetic + spring - e0).abs());
         peak = peak.max(spring);
     }
-    eprintln!("elastic: energy drift {worst:.2} J of {e0:.0} J, peak spring energy {peak:.0} J, final relative speed {}", vf[vf.len() - 1] - vr[vr.len() - 1]);
+    eprintln!(
+        "elastic: energy drift {worst:.2} J of {e0:.0} J, peak spring energy {peak:.0} J, final relative speed {}",
+        vf[vf.len() - 1] - vr[vr.len() - 1]
+    );
     assert!(peak > 0.9 * 0.25 * MASS, "the springs never took the relative energy: {peak:.0} J");
     assert!(worst < 1e-4 * e0, "kinetic + spring energy drifts by {worst:.1} J of {e0:.0} J");
     // Elastic: the cars separate with the relative speed they met at (the velocities exchange).
     let last = vf.len() - 1;
     assert!((vf[last] - vr[last]).abs() > 0.95, "relative speed after the elastic run-out {}", vf[last] - vr[last]);
 }
-
 
 /// The two nodes are solved from a cold start (z = 0, a fresh workspace) at random body states
 /// far beyond the solid travel (as tests/jacobian.rs probes them): Newton-Raphson must converge
@@ -315,8 +347,12 @@ fn cold_start_node_solve_converges_at_random_states() {
             Err(e) => failures.push(format!("{y:?}: {e}")),
             Ok(()) => {
                 let o = |n: &str| out[sys.output_names.iter().position(|x| x == n).unwrap()];
-                let (ff, fk, fr) = (o("coupler.front_gear.force"), o("coupler.knuckle.force"), o("coupler.rear_gear.force"));
-                assert!((ff - fk).abs() <= 1e-6 * ff.abs().max(1.0) && (fr - fk).abs() <= 1e-6 * ff.abs().max(1.0), "{y:?}: {ff} {fk} {fr}");
+                let (ff, fk, fr) =
+                    (o("coupler.front_gear.force"), o("coupler.knuckle.force"), o("coupler.rear_gear.force"));
+                assert!(
+                    (ff - fk).abs() <= 1e-6 * ff.abs().max(1.0) && (fr - fk).abs() <= 1e-6 * ff.abs().max(1.0),
+                    "{y:?}: {ff} {fk} {fr}"
+                );
             }
         }
     }

@@ -10,11 +10,14 @@ use std::path::Path;
 
 /// `models/ecp_single_car.yaml` with text replacements (each must apply), loaded from a
 /// temporary directory (which the caller keeps alive while it uses the model).
-fn single_car_variant(replacements: &[(&str, &str)]) -> (tempfile::TempDir, consist::model::FlatModel, consist::system::System) {
+fn single_car_variant(
+    replacements: &[(&str, &str)],
+) -> (tempfile::TempDir, consist::model::FlatModel, consist::system::System) {
     let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("library");
-    let mut text = std::fs::read_to_string(model("ecp_single_car.yaml"))
-        .unwrap()
-        .replace("library: [pneumatic.yaml, ecp.yaml]", &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()));
+    let mut text = std::fs::read_to_string(model("ecp_single_car.yaml")).unwrap().replace(
+        "library: [pneumatic.yaml, ecp.yaml]",
+        &format!("library: [\"{0}/pneumatic.yaml\", \"{0}/ecp.yaml\"]", lib.display()),
+    );
     for (from, to) in replacements {
         assert!(text.contains(from), "`{from}` is not in the model any more; update this test");
         text = text.replace(from, to);
@@ -50,7 +53,11 @@ fn single_car_follows_a_command_staircase() {
                 if tbc == 0.0 {
                     assert!(pa_to_psig(p[i]) < 5.0, "t = {t}: released cylinder at {} psig", pa_to_psig(p[i]));
                 } else {
-                    assert!(err.abs() <= 2.0, "t = {t}: TBC {tbc} %, cylinder {:.2} psig, error {err:.2} psi (step from {t0} s)", pa_to_psig(p[i]));
+                    assert!(
+                        err.abs() <= 2.0,
+                        "t = {t}: TBC {tbc} %, cylinder {:.2} psig, error {err:.2} psi (step from {t0} s)",
+                        pa_to_psig(p[i])
+                    );
                 }
                 checked += 1;
             }
@@ -73,7 +80,11 @@ fn emergency_gives_120_percent_of_full_service() {
     // Both reservoirs fed the cylinder: the emergency reservoir fell from 90 psig.
     let em = run.output(&sys, "car.emergency_reservoir.p").unwrap();
     let em_min = em.iter().copied().fold(f64::INFINITY, f64::min);
-    assert!(pa_to_psig(em_min) < 89.0, "emergency reservoir never supplied the cylinder (min {:.2} psig)", pa_to_psig(em_min));
+    assert!(
+        pa_to_psig(em_min) < 89.0,
+        "emergency reservoir never supplied the cylinder (min {:.2} psig)",
+        pa_to_psig(em_min)
+    );
 }
 
 /// A manifold with all four solenoids de-energised: the pilots vent, the pistons sit on their
@@ -109,7 +120,9 @@ connections:
     let (_flat, sys) = consist::load_system(&path).unwrap();
     let sc = Scenario::plain("hold", 60.0, 0.5);
     let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
-    for (name, p_expected) in [("aux.p", psig_to_pa(90.0)), ("em.p", psig_to_pa(90.0)), ("cylinder.p", psig_to_pa(30.0))] {
+    for (name, p_expected) in
+        [("aux.p", psig_to_pa(90.0)), ("em.p", psig_to_pa(90.0)), ("cylinder.p", psig_to_pa(30.0))]
+    {
         let p = run.output(&sys, name).unwrap();
         for v in &p {
             assert!((v - p_expected).abs() < 1e-6 * p_expected, "{name} moved to {v} Pa from {p_expected} Pa");
@@ -203,7 +216,8 @@ scenarios:
 /// until 1.5 s for a command at 1 s, and then applies.
 #[test]
 fn trainline_latency_delays_the_application() {
-    let (_dir, flat, sys) = single_car_variant(&[("trainline: {kind: trainline}", "trainline: {kind: trainline, latency: \"0.5 s\"}")]);
+    let (_dir, flat, sys) =
+        single_car_variant(&[("trainline: {kind: trainline}", "trainline: {kind: trainline, latency: \"0.5 s\"}")]);
     let mut sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
     sc.duration_s = 4.0;
     sc.commands.retain(|c| c.at_s < 4.0);
@@ -212,7 +226,11 @@ fn trainline_latency_delays_the_application() {
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     for (k, &t) in run.times.iter().enumerate() {
         if t < command_at + 0.5 - 1e-9 {
-            assert!(pa_to_psig(p[k]) < 0.05, "t = {t}: applied before the command arrived ({:.3} psig)", pa_to_psig(p[k]));
+            assert!(
+                pa_to_psig(p[k]) < 0.05,
+                "t = {t}: applied before the command arrived ({:.3} psig)",
+                pa_to_psig(p[k])
+            );
         }
     }
     let k = run.times.iter().position(|&t| t >= command_at + 1.5).unwrap();
@@ -231,7 +249,11 @@ fn cut_out_car_does_not_brake() {
     let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     let aux = run.output(&sys, "car.auxiliary_reservoir.p").unwrap();
-    assert!(p.iter().all(|v| pa_to_psig(*v) < 0.01), "cut-out car braked: max {:.3} psig", p.iter().map(|v| pa_to_psig(*v)).fold(f64::MIN, f64::max));
+    assert!(
+        p.iter().all(|v| pa_to_psig(*v) < 0.01),
+        "cut-out car braked: max {:.3} psig",
+        p.iter().map(|v| pa_to_psig(*v)).fold(f64::MIN, f64::max)
+    );
     assert!(aux.iter().all(|v| (pa_to_psig(*v) - 90.0).abs() < 0.01), "auxiliary reservoir moved");
 }
 
@@ -251,7 +273,12 @@ fn pipe_vent_applies_emergency_without_a_command() {
     sc.duration_s = 20.0;
     sc.commands.clear(); // no brake command at all
     let mut open = sc.clone();
-    open.commands = vec![consist::model::Command { at_s: 2.0, target: "vent.open".into(), value: 1.0, origin: flat.scenarios[0].commands[0].origin.clone() }];
+    open.commands = vec![consist::model::Command {
+        at_s: 2.0,
+        target: "vent.open".into(),
+        value: 1.0,
+        origin: flat.scenarios[0].commands[0].origin.clone(),
+    }];
     let run = simulate(&sys, &open, &Options::default(), &mut |_| {}).unwrap();
     let pipe = run.output(&sys, "brake_pipe.p").unwrap();
     let cyl = run.output(&sys, "car.brake_cylinder.p").unwrap();
@@ -262,7 +289,10 @@ fn pipe_vent_applies_emergency_without_a_command() {
     }
     let final_psig = pa_to_psig(*cyl.last().unwrap());
     println!("pipe below 45 psig at {t45:.2} s, cylinder ends at {final_psig:.2} psig");
-    assert!((final_psig - 76.8).abs() <= 2.0, "after the vent (pipe below 45 psig at {t45:.2} s) the cylinder holds only {final_psig:.2} psig");
+    assert!(
+        (final_psig - 76.8).abs() <= 2.0,
+        "after the vent (pipe below 45 psig at {t45:.2} s) the cylinder holds only {final_psig:.2} psig"
+    );
 }
 
 /// `overrides` changes some instances of a repeated part: car 1 of three is cut out and stays
@@ -312,7 +342,11 @@ scenarios:
     let last = |n: &str| pa_to_psig(*run.output(&sys, n).unwrap().last().unwrap());
     assert!((last("car[0].brake_cylinder.p") - 64.0).abs() <= 2.0);
     assert!((last("car[2].brake_cylinder.p") - 64.0).abs() <= 2.0);
-    assert!(last("car[1].brake_cylinder.p") < 0.05, "the cut-out car braked: {:.2} psig", last("car[1].brake_cylinder.p"));
+    assert!(
+        last("car[1].brake_cylinder.p") < 0.05,
+        "the cut-out car braked: {:.2} psig",
+        last("car[1].brake_cylinder.p")
+    );
 }
 
 /// Two full-service applications, the second 15 s after releasing the first (S-4200 5.3). The
@@ -331,7 +365,11 @@ fn repeated_application_rises_at_the_charging_orifice_rate() {
         .collect();
     sc.duration_s = 46.0;
     let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
-    let (t, bc, aux) = (&run.times, run.output(&sys, "car.brake_cylinder.p").unwrap(), run.output(&sys, "car.auxiliary_reservoir.p").unwrap());
+    let (t, bc, aux) = (
+        &run.times,
+        run.output(&sys, "car.brake_cylinder.p").unwrap(),
+        run.output(&sys, "car.auxiliary_reservoir.p").unwrap(),
+    );
 
     let (rg_theta, pipe) = (287.05 * 300.0, psig_to_pa(90.0));
     let v_aux = (40967.0 + 4439.1) * 1e-6;
@@ -345,14 +383,25 @@ fn repeated_application_rises_at_the_charging_orifice_rate() {
         if t[i] < 33.0 || t[i] > 43.0 {
             continue;
         }
-        assert!((aux[i] - bc[i]).abs() < 0.5 * 6894.757, "t = {}: application valve not open (aux {:.2}, cylinder {:.2} psig)", t[i], pa_to_psig(aux[i]), pa_to_psig(bc[i]));
+        assert!(
+            (aux[i] - bc[i]).abs() < 0.5 * 6894.757,
+            "t = {}: application valve not open (aux {:.2}, cylinder {:.2} psig)",
+            t[i],
+            pa_to_psig(aux[i]),
+            pa_to_psig(bc[i])
+        );
         let rate = (bc[i + 1] - bc[i - 1]) / (t[i + 1] - t[i - 1]);
         let expected = rg_theta * charging(aux[i]) / (v_aux + v_cylinder);
-        assert!((rate / expected - 1.0).abs() < 0.03, "t = {}: cylinder rises at {rate:.1} Pa/s, the charging orifice gives {expected:.1} Pa/s", t[i]);
+        assert!(
+            (rate / expected - 1.0).abs() < 0.03,
+            "t = {}: cylinder rises at {rate:.1} Pa/s, the charging orifice gives {expected:.1} Pa/s",
+            t[i]
+        );
         checked += 1;
     }
     assert!(checked > 50, "only {checked} samples in the creep phase");
     // And the second application does reach full service (-2 psig) within the 20 s run.
-    let second = bc.iter().zip(t).filter(|(_, &ti)| ti > 26.0).map(|(p, _)| pa_to_psig(*p)).fold(f64::NEG_INFINITY, f64::max);
+    let second =
+        bc.iter().zip(t).filter(|(_, &ti)| ti > 26.0).map(|(p, _)| pa_to_psig(*p)).fold(f64::NEG_INFINITY, f64::max);
     assert!(second >= 62.0, "second application peaks at {second:.2} psig");
 }

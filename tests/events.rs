@@ -45,7 +45,12 @@ connections:
     assert!(p.iter().any(|v| *v < psig_to_pa(85.0)));
     // Charging rate at the threshold is about 2.5 kPa/s; the event time tolerance is 1e-4 s.
     println!("aux ended {:.2} Pa from the threshold", last - threshold);
-    assert!((last - threshold).abs() < 20.0, "aux ended at {:.4} psig, threshold 90 psig (off by {:.1} Pa)", (last - psig_to_pa(0.0)) / PSI_PA, last - threshold);
+    assert!(
+        (last - threshold).abs() < 20.0,
+        "aux ended at {:.4} psig, threshold 90 psig (off by {:.1} Pa)",
+        (last - psig_to_pa(0.0)) / PSI_PA,
+        last - threshold
+    );
     // And it stays there: the valve is shut and the check valve holds.
     let k = run.times.iter().position(|&t| t >= 25.0).unwrap();
     assert!((p[k] - last).abs() < 1e-6 * last);

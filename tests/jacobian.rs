@@ -74,7 +74,8 @@ fn compare(sys: &System, y: &[f64], d: &[f64]) -> (f64, f64, String) {
         }
     }
     // Row norms in scaled units: |J[r][j]| * y_scale[j].
-    let row_norm: Vec<f64> = (0..n).map(|r| (0..n).map(|j| dense[r][j].abs() * sys.y_scale[j]).fold(0.0, f64::max)).collect();
+    let row_norm: Vec<f64> =
+        (0..n).map(|r| (0..n).map(|j| dense[r][j].abs() * sys.y_scale[j]).fold(0.0, f64::max)).collect();
     let mut worst_in: f64 = 0.0;
     let mut worst_out: f64 = 0.0;
     let mut where_ = String::new();
@@ -108,16 +109,32 @@ fn coloured_jacobian_equals_dense_for_every_model() {
         let sys = &case.sys;
         let n = sys.n_states();
         // fewer random points for big models (a dense Jacobian costs n evaluations)
-        let n_cases = if n > 400 { 4 } else if n > 50 { 12 } else { 48 };
+        let n_cases = if n > 400 {
+            4
+        } else if n > 50 {
+            12
+        } else {
+            48
+        };
         let mut runner = TestRunner::new(Config { cases: n_cases, failure_persistence: None, ..Config::default() });
         let worst = std::cell::Cell::new((0.0f64, 0.0f64));
         let strategy = (prop::collection::vec(-0.3f64..0.3, n), 0..case.ds.len());
         let result = runner.run(&strategy, |(u, di)| {
-            let y: Vec<f64> = sys.y0.iter().zip(&u).zip(&sys.y_scale).map(|((y0, u), s)| if *y0 != 0.0 { y0 * (1.0 + u) } else { u * s }).collect();
+            let y: Vec<f64> = sys
+                .y0
+                .iter()
+                .zip(&u)
+                .zip(&sys.y_scale)
+                .map(|((y0, u), s)| if *y0 != 0.0 { y0 * (1.0 + u) } else { u * s })
+                .collect();
             let (e_in, e_out, at) = compare(sys, &y, &case.ds[di]);
             let w = worst.get();
             worst.set((w.0.max(e_in), w.1.max(e_out)));
-            prop_assert!(e_out <= 1e-9, "{}: {at}: dense entry {e_out:e} of the row norm outside the declared pattern", case.name);
+            prop_assert!(
+                e_out <= 1e-9,
+                "{}: {at}: dense entry {e_out:e} of the row norm outside the declared pattern",
+                case.name
+            );
             prop_assert!(e_in <= 1e-6, "{}: {at}: coloured and dense differ by {e_in:e} of the row norm", case.name);
             Ok(())
         });

@@ -37,6 +37,12 @@ connections:
     for k in 0..run.times.len() {
         let expected = orifice_flow_a3(a4, p_tank[k], ATMOSPHERE_PA);
         assert!((m1[k] - m2[k]).abs() <= 1e-9 * expected, "junction does not balance: {} vs {}", m1[k], m2[k]);
-        assert!((m1[k] / expected - 1.0).abs() < 1e-4, "t = {}: series flow {} vs A4 {}", run.times[k], m1[k], expected);
+        assert!(
+            (m1[k] / expected - 1.0).abs() < 1e-4,
+            "t = {}: series flow {} vs A4 {}",
+            run.times[k],
+            m1[k],
+            expected
+        );
     }
 }

@@ -6,8 +6,16 @@
 use proptest::prelude::*;
 use std::path::Path;
 
-const MODELS: &[&str] = &["two_reservoirs.yaml", "brake_cylinder_fill.yaml", "ecp_valve.yaml", "ecp_single_car.yaml", "conventional_single_car.yaml", "brake_valve_26c.yaml"];
-const LIBRARIES: &[&str] = &["pneumatic.yaml", "ecp.yaml", "brake_pipe.yaml", "head_end.yaml", "conventional.yaml", "locomotive.yaml"];
+const MODELS: &[&str] = &[
+    "two_reservoirs.yaml",
+    "brake_cylinder_fill.yaml",
+    "ecp_valve.yaml",
+    "ecp_single_car.yaml",
+    "conventional_single_car.yaml",
+    "brake_valve_26c.yaml",
+];
+const LIBRARIES: &[&str] =
+    &["pneumatic.yaml", "ecp.yaml", "brake_pipe.yaml", "head_end.yaml", "conventional.yaml", "locomotive.yaml"];
 /// A model that uses each library file.
 fn user_of(library: &str) -> &'static str {
     match library {
@@ -16,7 +24,23 @@ fn user_of(library: &str) -> &'static str {
         _ => "s4200_rack_50.yaml",
     }
 }
-const JUNK: &[&str] = &["", "x", "-1", "0", "1e400", "nan", "\"12 parsecs\"", "\"-5 psig\"", "[", "{kind: reservoir}", "$nope", "\"0 s\"", "[a, b]", "~", "\"1e-300 m2\""];
+const JUNK: &[&str] = &[
+    "",
+    "x",
+    "-1",
+    "0",
+    "1e400",
+    "nan",
+    "\"12 parsecs\"",
+    "\"-5 psig\"",
+    "[",
+    "{kind: reservoir}",
+    "$nope",
+    "\"0 s\"",
+    "[a, b]",
+    "~",
+    "\"1e-300 m2\"",
+];
 
 #[derive(Clone, Debug)]
 enum Damage {

@@ -147,7 +147,7 @@ fn series_area_a4() {
     let want = ae * af / (ae * ae + af * af).sqrt();
     assert!(rel(series_area(ae, af), want) < 1e-14);
     assert!(rel(want, 1.5302e-6) < 1e-4, "{want}"); // hand value
-    // a tiny orifice in series with a huge one is the tiny one; smaller than either always
+                                                    // a tiny orifice in series with a huge one is the tiny one; smaller than either always
     assert!(rel(series_area(1e-6, 1.0), 1e-6) < 1e-9);
     for &(a, b) in &[(1e-6, 2e-6), (5e-5, 1e-7), (3e-4, 3e-4)] {
         let s = series_area(a, b);

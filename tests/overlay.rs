@@ -18,7 +18,11 @@ fn overlay_car_brakes_by_trainline_in_ecp_mode_and_by_pipe_when_cut_out() {
     // apply (at most the light service its AB valve makes of the pipe's sag, below S-4200's 5 psig).
     for t in [15.0, 20.0, 29.0] {
         assert!((psig_of(ecp, t) - 64.0).abs() <= 2.0, "t = {t}: ECP car {:.2} psig", psig_of(ecp, t));
-        assert!(psig_of(pneumatic, t) < 5.0, "t = {t}: cut-out car {:.2} psig on a trainline command", psig_of(pneumatic, t));
+        assert!(
+            psig_of(pneumatic, t) < 5.0,
+            "t = {t}: cut-out car {:.2} psig on a trainline command",
+            psig_of(pneumatic, t)
+        );
     }
     // Pipe reduction of 26 psi (40-90 s): the cut-out car applies through its AB valve and the
     // open cut-out valve to the equalisation of its reservoir into the cylinder; the ECP car's

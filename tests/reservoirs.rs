@@ -34,7 +34,11 @@ fn check_equalisation(path: &std::path::Path, duration_s: f64, tanks: &[(&str, f
 #[test]
 fn two_reservoirs_equalise_and_conserve_mass() {
     // models/two_reservoirs.yaml: 40 L at 90 psig, 20 L at 0 psig, orifice 0.0201 cm2
-    check_equalisation(&repo("models/two_reservoirs.yaml"), 300.0, &[("tank_a", psig(90.0), 0.040), ("tank_b", PA, 0.020)]);
+    check_equalisation(
+        &repo("models/two_reservoirs.yaml"),
+        300.0,
+        &[("tank_a", psig(90.0), 0.040), ("tank_b", PA, 0.020)],
+    );
 }
 
 #[test]
@@ -58,7 +62,11 @@ scenarios:
     duration: "10 s"
 "#,
     );
-    check_equalisation(&m.path, 600.0, &[("a", psig(90.0), 0.040967 + 0.0044391), ("b", 3.0e5, 0.012), ("c", 2.0e5, 0.005)]);
+    check_equalisation(
+        &m.path,
+        600.0,
+        &[("a", psig(90.0), 0.040967 + 0.0044391), ("b", 3.0e5, 0.012), ("c", 2.0e5, 0.005)],
+    );
 }
 
 /// RK4 of dP/dt = -RgΘ/V * ṁ(P, Pa) with ṁ eq. A3 (independent implementation), tiny steps.

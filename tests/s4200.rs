@@ -10,7 +10,10 @@ fn rack() -> (consist::model::FlatModel, consist::system::System) {
 }
 
 fn fig(r: &TestResult, k: &str) -> f64 {
-    r.figures.get(k).and_then(|v| v.as_f64()).unwrap_or_else(|| panic!("{}: figure `{k}` missing or not finite: {:?}", r.name, r.figures))
+    r.figures
+        .get(k)
+        .and_then(|v| v.as_f64())
+        .unwrap_or_else(|| panic!("{}: figure `{k}` missing or not finite: {:?}", r.name, r.figures))
 }
 
 #[test]
@@ -27,12 +30,20 @@ fn s4200_figures_on_the_50_car_rack() {
     assert!(fs.pass);
 
     let ms = get("minimum_service");
-    assert!((fig(ms, "held_psig_min") - 9.6).abs() <= 2.0 && (fig(ms, "held_psig_max") - 9.6).abs() <= 2.0, "{:?}", ms.figures);
+    assert!(
+        (fig(ms, "held_psig_min") - 9.6).abs() <= 2.0 && (fig(ms, "held_psig_max") - 9.6).abs() <= 2.0,
+        "{:?}",
+        ms.figures
+    );
     assert!(ms.pass);
 
     let em = get("emergency");
     assert!(fig(em, "buildup_s") <= 10.0, "emergency build-up {} s", fig(em, "buildup_s"));
-    assert!((fig(em, "held_psig_min") - 76.8).abs() <= 2.0 && (fig(em, "held_psig_max") - 76.8).abs() <= 2.0, "{:?}", em.figures);
+    assert!(
+        (fig(em, "held_psig_min") - 76.8).abs() <= 2.0 && (fig(em, "held_psig_max") - 76.8).abs() <= 2.0,
+        "{:?}",
+        em.figures
+    );
     assert!(em.pass);
 
     let gr = get("graduated");
@@ -62,7 +73,13 @@ fn s4200_figures_on_the_50_car_rack() {
         // Air in aux + released cylinder, spread over aux + cylinder at shoe contact.
         let bound = (p_aux * v_aux + ATMOSPHERE_PA * v_dead) / (v_aux + v_dead + v_swept);
         let peak = run.outputs[k2..].iter().map(|o| o[car.cylinder]).fold(f64::NEG_INFINITY, f64::max);
-        assert!(peak >= bound - 100.0, "{}: second peak {:.2} psig below the mass-balance bound {:.2} psig", car.name, pa_to_psig(peak), pa_to_psig(bound));
+        assert!(
+            peak >= bound - 100.0,
+            "{}: second peak {:.2} psig below the mass-balance bound {:.2} psig",
+            car.name,
+            pa_to_psig(peak),
+            pa_to_psig(bound)
+        );
         assert!(peak <= psig_to_pa(66.0), "{}: second peak {:.2} psig over the band", car.name, pa_to_psig(peak));
     }
 }

@@ -27,8 +27,12 @@ fn stop(model: &str) -> Stop {
 
 fn budget(sys: &System, run: &Run) -> Stop {
     let figures = consist::train::figures(sys, run, None).expect("a train");
-    let end = (1..run.times.len()).find(|&i| figures.com_v[i] < consist::train::STOPPED_M_PER_S).expect("the train never stopped");
-    let integrate = |f: &dyn Fn(usize) -> f64| (1..=end).map(|i| 0.5 * (f(i - 1) + f(i)) * (run.times[i] - run.times[i - 1])).sum::<f64>();
+    let end = (1..run.times.len())
+        .find(|&i| figures.com_v[i] < consist::train::STOPPED_M_PER_S)
+        .expect("the train never stopped");
+    let integrate = |f: &dyn Fn(usize) -> f64| {
+        (1..=end).map(|i| 0.5 * (f(i - 1) + f(i)) * (run.times[i] - run.times[i - 1])).sum::<f64>()
+    };
     let (mut kinetic, mut brake, mut resistance, mut brake_force) = (0.0, 0.0, 0.0, 0.0);
     for v in sys.output_names.iter().filter_map(|n| n.strip_suffix(".body.v")) {
         let vel = run.output(sys, &format!("{v}.body.v")).unwrap();
@@ -44,7 +48,14 @@ fn budget(sys: &System, run: &Run) -> Stop {
         }
     }
     let peak_compression_n = -figures.coupler_extremes_n.iter().map(|e| e.1).fold(0.0, f64::min);
-    Stop { distance_m: figures.com_s[end] - figures.com_s[0], kinetic_j: kinetic, brake_work_j: brake, resistance_work_j: resistance, peak_compression_n, brake_force_n: brake_force }
+    Stop {
+        distance_m: figures.com_s[end] - figures.com_s[0],
+        kinetic_j: kinetic,
+        brake_work_j: brake,
+        resistance_work_j: resistance,
+        peak_compression_n,
+        brake_force_n: brake_force,
+    }
 }
 
 #[test]
@@ -62,7 +73,11 @@ fn ecp_and_conventional_trains_stop_on_their_energy_budgets() {
             "{name}: stopped in {:.1} m; kinetic {:.4e} J = brakes {:.4e} + resistance {:.4e} + draft gears {:.3e}; peak compression {:.1} kN",
             r.distance_m, r.kinetic_j, r.brake_work_j, r.resistance_work_j, gears, r.peak_compression_n / 1e3
         );
-        assert!(gears > -1e-3 * r.kinetic_j && gears < 0.02 * r.kinetic_j, "{name}: energy budget leaves {gears:.3e} J of {:.3e} J", r.kinetic_j);
+        assert!(
+            gears > -1e-3 * r.kinetic_j && gears < 0.02 * r.kinetic_j,
+            "{name}: energy budget leaves {gears:.3e} J of {:.3e} J",
+            r.kinetic_j
+        );
     }
     // SPEC section 4: 75 cars at about 44 kN stop the 10 230 t train from 29.1 m/s in roughly
     // 1.45 km with no propagation delay. Bound it: all the final brake force from the command at
@@ -71,9 +86,24 @@ fn ecp_and_conventional_trains_stop_on_their_energy_budgets() {
     let f = ecp.brake_force_n;
     assert!((f / 75.0 - 44_000.0).abs() < 1_000.0, "ECP brake force per car {:.0} N", f / 75.0);
     let upper = v0 * 5.0 + mass * v0 * v0 / (2.0 * f) + v0 * 4.0; // plus a 4 s build-up at full speed
-    let resistance_at_v0 = 75.0 * (1274.0 + 42.69 * v0 + 0.9816 * v0 * v0) + 3.0 * (1708.0 + 54.93 * v0 + 0.9816 * v0 * v0);
+    let resistance_at_v0 =
+        75.0 * (1274.0 + 42.69 * v0 + 0.9816 * v0 * v0) + 3.0 * (1708.0 + 54.93 * v0 + 0.9816 * v0 * v0);
     let lower = v0 * 5.0 + mass * v0 * v0 / (2.0 * (f + resistance_at_v0));
-    assert!(ecp.distance_m > lower && ecp.distance_m < upper, "ECP train stopped in {:.1} m, bounds {lower:.1}-{upper:.1} m", ecp.distance_m);
-    assert!(conventional.distance_m > ecp.distance_m, "conventional {:.1} m, ECP {:.1} m", conventional.distance_m, ecp.distance_m);
-    assert!(conventional.peak_compression_n > ecp.peak_compression_n, "peak compression: conventional {:.1} kN, ECP {:.1} kN", conventional.peak_compression_n / 1e3, ecp.peak_compression_n / 1e3);
+    assert!(
+        ecp.distance_m > lower && ecp.distance_m < upper,
+        "ECP train stopped in {:.1} m, bounds {lower:.1}-{upper:.1} m",
+        ecp.distance_m
+    );
+    assert!(
+        conventional.distance_m > ecp.distance_m,
+        "conventional {:.1} m, ECP {:.1} m",
+        conventional.distance_m,
+        ecp.distance_m
+    );
+    assert!(
+        conventional.peak_compression_n > ecp.peak_compression_n,
+        "peak compression: conventional {:.1} kN, ECP {:.1} kN",
+        conventional.peak_compression_n / 1e3,
+        ecp.peak_compression_n / 1e3
+    );
 }

@@ -115,7 +115,9 @@ fn interior_equilibrium_matches_eq25() {
     let pu = series(&run, &sys, "chamber.p");
     const S_M: f64 = 0.415e-4;
     const L: f64 = 0.5;
-    for &(t, g, interior) in &[(1.99, 10.0, true), (3.99, 5.0, true), (5.99, 15.0, true), (7.99, 25.0, false), (9.99, 25.0, false)] {
+    for &(t, g, interior) in
+        &[(1.99, 10.0, true), (3.99, 5.0, true), (5.99, 15.0, true), (7.99, 25.0, false), (9.99, 25.0, false)]
+    {
         let ps = psig(g);
         let energised = t < 8.0;
         // steady state: the pilot chamber at the supply pressure when energised, vented when not

@@ -60,11 +60,22 @@ struct Expander<'a> {
 }
 
 pub fn expand_model(lib: &Library, root: &Composite, name: String) -> Result<FlatModel> {
-    let mut ex = Expander { lib, instances: Vec::new(), index: HashMap::new(), exposed: HashMap::new(), raw: Vec::new(), depth: 0 };
+    let mut ex = Expander {
+        lib,
+        instances: Vec::new(),
+        index: HashMap::new(),
+        exposed: HashMap::new(),
+        raw: Vec::new(),
+        depth: 0,
+    };
     let values: BTreeMap<String, f64> = root
         .params
         .iter()
-        .map(|p| p.default.map(|v| (p.name.clone(), v)).ok_or_else(|| p.origin.error(format!("model parameter `{}` needs a value", p.name))))
+        .map(|p| {
+            p.default
+                .map(|v| (p.name.clone(), v))
+                .ok_or_else(|| p.origin.error(format!("model parameter `{}` needs a value", p.name)))
+        })
         .collect::<Result<_>>()?;
     ex.composite(root, "", &values)?;
     let mut connections = Vec::new();
@@ -124,7 +135,11 @@ fn eval_int(expr: &str, var: &str, value: i64) -> std::result::Result<i64, Strin
     let flush = |term: &str, sign: i64| -> std::result::Result<i64, String> {
         let mut prod = 1i64;
         for f in term.split('*') {
-            prod *= if f == var { value } else { f.parse::<i64>().map_err(|_| format!("`{f}` is neither `{var}` nor an integer"))? };
+            prod *= if f == var {
+                value
+            } else {
+                f.parse::<i64>().map_err(|_| format!("`{f}` is neither `{var}` nor an integer"))?
+            };
         }
         Ok(sign * prod)
     };
@@ -204,7 +219,9 @@ impl Expander<'_> {
             let dim = self.lib.param_dim(part, &pe.name).expect("checked at parse");
             let v = match &pe.expr {
                 ParamExpr::Literal(t) => parse_for(t, dim).map_err(|e| pe.origin.error(e))?,
-                ParamExpr::Ref(r) => *values.get(r).ok_or_else(|| pe.origin.error(format!("parameter `${r}` has no value")))?,
+                ParamExpr::Ref(r) => {
+                    *values.get(r).ok_or_else(|| pe.origin.error(format!("parameter `${r}` has no value")))?
+                }
             };
             base.insert(pe.name.clone(), (v, pe.origin.clone()));
         }
@@ -228,18 +245,26 @@ impl Expander<'_> {
                 self.composite(&c, name, &values)
             }
             Some(Part::Primitive { kind, values, .. }) => {
-                let mut merged: BTreeMap<String, (f64, Origin)> = values.iter().map(|(k, v)| (k.clone(), (*v, origin.clone()))).collect();
+                let mut merged: BTreeMap<String, (f64, Origin)> =
+                    values.iter().map(|(k, v)| (k.clone(), (*v, origin.clone()))).collect();
                 merged.extend(given.clone());
                 self.primitive(kind, name, &merged, origin)
             }
             None => {
-                let kind = crate::components::find_kind(part).ok_or_else(|| origin.error(format!("unknown component kind `{part}`")))?;
+                let kind = crate::components::find_kind(part)
+                    .ok_or_else(|| origin.error(format!("unknown component kind `{part}`")))?;
                 self.primitive(kind, name, given, origin)
             }
         }
     }
 
-    fn primitive(&mut self, kind: &'static Kind, name: &str, given: &BTreeMap<String, (f64, Origin)>, origin: &Origin) -> Result<()> {
+    fn primitive(
+        &mut self,
+        kind: &'static Kind,
+        name: &str,
+        given: &BTreeMap<String, (f64, Origin)>,
+        origin: &Origin,
+    ) -> Result<()> {
         let mut params = Params::default();
         for spec in kind.params {
             let v = match given.get(spec.name) {
@@ -271,7 +296,8 @@ impl Expander<'_> {
         if depth > 32 {
             return Err(origin.error(format!("port `{full}` is exposed in a loop")));
         }
-        let (inst, port) = split_port(full).ok_or_else(|| origin.error(format!("`{full}` is not of the form `component.port`")))?;
+        let (inst, port) =
+            split_port(full).ok_or_else(|| origin.error(format!("`{full}` is not of the form `component.port`")))?;
         if let Some(&i) = self.index.get(inst) {
             return Ok(PortRef { instance: i, port: port.to_string(), origin: origin.clone() });
         }
@@ -286,10 +312,8 @@ impl Expander<'_> {
             return self.resolve(&join(inst, inner), origin, depth + 1);
         }
         let names = self.index.keys().chain(self.exposed.keys());
-        Err(origin.error(format!(
-            "no component named `{inst}`{}",
-            super::library::suggest(inst, names.map(String::as_str))
-        )))
+        Err(origin
+            .error(format!("no component named `{inst}`{}", super::library::suggest(inst, names.map(String::as_str)))))
     }
 }
 

@@ -216,7 +216,8 @@ pub fn parse_composite(node: &Node, lib: &Library, in_library: bool) -> Result<C
             p.only_keys(&["dim", "value", "source", "doc"])?;
             let dim_node = p.require("dim")?;
             let dim_name = dim_node.str()?;
-            let dim = Dim::from_name(dim_name).ok_or_else(|| dim_node.error(format!("unknown dimension `{dim_name}`")))?;
+            let dim =
+                Dim::from_name(dim_name).ok_or_else(|| dim_node.error(format!("unknown dimension `{dim_name}`")))?;
             let default = match p.get("value") {
                 Some(v) => {
                     if in_library && p.get("source").is_none() {
@@ -267,9 +268,13 @@ pub fn parse_composite(node: &Node, lib: &Library, in_library: bool) -> Result<C
                     return Err(ov.error("`overrides` needs `count`: it changes some of the repeated instances"));
                 };
                 for (key, entries) in ov.entries()? {
-                    let bad = || entries.error(format!("`{key}` is not an index or a range `A..B` below the count {n}"));
+                    let bad =
+                        || entries.error(format!("`{key}` is not an index or a range `A..B` below the count {n}"));
                     let range = match key.split_once("..") {
-                        Some((a, b)) => a.trim().parse::<usize>().map_err(|_| bad())?..b.trim().parse::<usize>().map_err(|_| bad())?,
+                        Some((a, b)) => {
+                            a.trim().parse::<usize>().map_err(|_| bad())?
+                                ..b.trim().parse::<usize>().map_err(|_| bad())?
+                        }
                         None => {
                             let i = key.trim().parse::<usize>().map_err(|_| bad())?;
                             i..i + 1

@@ -45,7 +45,15 @@ pub struct Scenario {
 impl Scenario {
     /// A plain run of `duration_s` with no commands.
     pub fn plain(name: &str, duration_s: f64, sample_s: f64) -> Self {
-        Scenario { name: name.into(), duration_s, sample_s, until: None, commands: Vec::new(), record: None, origin: None }
+        Scenario {
+            name: name.into(),
+            duration_s,
+            sample_s,
+            until: None,
+            commands: Vec::new(),
+            record: None,
+            origin: None,
+        }
     }
 }
 
@@ -86,7 +94,9 @@ pub fn parse_scenarios(node: &Node) -> Result<Vec<Scenario>> {
         }
         commands.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         let record = match s.get("record") {
-            Some(r) => Some(r.items()?.iter().map(|i| Ok((i.str()?.to_string(), Origin::of(i)))).collect::<Result<Vec<_>>>()?),
+            Some(r) => {
+                Some(r.items()?.iter().map(|i| Ok((i.str()?.to_string(), Origin::of(i)))).collect::<Result<Vec<_>>>()?)
+            }
             None => None,
         };
         out.push(Scenario { name, duration_s, sample_s, until, commands, record, origin: Some(Origin::of(&s)) });
@@ -96,7 +106,11 @@ pub fn parse_scenarios(node: &Node) -> Result<Vec<Scenario>> {
 
 fn parse_until(u: &Node) -> Result<StopCondition> {
     let text = u.str()?;
-    let (op, compare) = if text.contains('>') { ('>', Compare::Above) } else if text.contains('<') { ('<', Compare::Below) } else {
+    let (op, compare) = if text.contains('>') {
+        ('>', Compare::Above)
+    } else if text.contains('<') {
+        ('<', Compare::Below)
+    } else {
         return Err(u.error(format!("`until` is written `name.output > value`, got `{text}`")));
     };
     let (lhs, rhs) = text.split_once(op).unwrap();

@@ -56,7 +56,8 @@ impl NewtonMatrix {
         if self.mat.val().iter().any(|v| !v.is_finite()) {
             return Err("the Jacobian has a non-finite entry".into());
         }
-        let lu = Lu::try_new_with_symbolic(self.symbolic.clone(), self.mat.as_ref()).map_err(|e| format!("LU factorisation failed: {e:?}"))?;
+        let lu = Lu::try_new_with_symbolic(self.symbolic.clone(), self.mat.as_ref())
+            .map_err(|e| format!("LU factorisation failed: {e:?}"))?;
         self.lu = Some(lu);
         Ok(())
     }

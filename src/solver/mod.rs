@@ -8,8 +8,8 @@ pub mod trbdf2;
 use crate::error::{Error, Result};
 use crate::model::scenario::{Compare, Scenario};
 use crate::system::{EvalError, System};
-pub use trbdf2::{Stats, Tolerances};
 use trbdf2::{interpolate, StepFailure, Stepper};
+pub use trbdf2::{Stats, Tolerances};
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -91,7 +91,9 @@ impl Run {
 fn eval_error(t: f64, e: EvalError) -> Error {
     match e {
         EvalError::Algebraic(m) => Error::Solver { t, msg: m },
-        EvalError::NotFinite(s) => Error::Solver { t, msg: format!("the derivative of `{s}` is not finite (NaN or infinite)") },
+        EvalError::NotFinite(s) => {
+            Error::Solver { t, msg: format!("the derivative of `{s}` is not finite (NaN or infinite)") }
+        }
     }
 }
 
@@ -114,7 +116,9 @@ pub fn resolve_recording(sys: &System, sc: &Scenario) -> Result<Recording> {
     let Some(patterns) = &sc.record else { return Ok(Recording::All) };
     let mut cols = Vec::new();
     for (pattern, origin) in patterns {
-        let matched: Vec<usize> = (0..sys.output_names.len()).filter(|&k| crate::model::scenario::glob_match(pattern, &sys.output_names[k])).collect();
+        let matched: Vec<usize> = (0..sys.output_names.len())
+            .filter(|&k| crate::model::scenario::glob_match(pattern, &sys.output_names[k]))
+            .collect();
         if matched.is_empty() {
             return Err(origin.error(format!(
                 "`{pattern}` matches no output of this model{}",
@@ -138,7 +142,11 @@ pub fn resolve_commands(sys: &System, sc: &Scenario) -> Result<Vec<(f64, usize, 
                 "`{}` is not a settable state of this model{} (settable: {})",
                 c.target,
                 crate::model::library::suggest(&c.target, sys.discrete_names.iter().map(String::as_str)),
-                if sys.discrete_names.len() > 8 { format!("{}, ...", sys.discrete_names[..8].join(", ")) } else { sys.discrete_names.join(", ") }
+                if sys.discrete_names.len() > 8 {
+                    format!("{}, ...", sys.discrete_names[..8].join(", "))
+                } else {
+                    sys.discrete_names.join(", ")
+                }
             ))
         })?;
         v.push((c.at_s, idx, c.value));
@@ -149,7 +157,8 @@ pub fn resolve_commands(sys: &System, sc: &Scenario) -> Result<Vec<(f64, usize, 
 /// Integrate `sys` through `sc`. `progress` is called with the current time now and then.
 pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn FnMut(f64)) -> Result<Run> {
     let wall = std::time::Instant::now();
-    let commands: Vec<ResolvedCommand> = resolve_commands(sys, sc)?.into_iter().map(|(at, index, value)| ResolvedCommand { at, index, value }).collect();
+    let commands: Vec<ResolvedCommand> =
+        resolve_commands(sys, sc)?.into_iter().map(|(at, index, value)| ResolvedCommand { at, index, value }).collect();
     let until = match &sc.until {
         Some(u) => Some((
             sys.output_index(&u.output).ok_or_else(|| {
@@ -164,7 +173,8 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         )),
         None => None,
     };
-    let mut st = Stepper::new(sys, Tolerances { rtol: opts.rtol, atol: opts.atol }).map_err(|e| Error::Solver { t: 0.0, msg: e })?;
+    let mut st = Stepper::new(sys, Tolerances { rtol: opts.rtol, atol: opts.atol })
+        .map_err(|e| Error::Solver { t: 0.0, msg: e })?;
     let t_end = sc.duration_s;
     let mut t = 0.0;
     let mut y = sys.y0.clone();
@@ -185,7 +195,10 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         Recording::All => ((0..sys.output_names.len()).collect::<Vec<_>>(), true),
         Recording::Outputs(cols) => {
             if let Some(&bad) = cols.iter().find(|&&k| k >= sys.output_names.len()) {
-                return Err(Error::Usage(format!("recording asks for output {bad}, the model has {}", sys.output_names.len())));
+                return Err(Error::Usage(format!(
+                    "recording asks for output {bad}, the model has {}",
+                    sys.output_names.len()
+                )));
             }
             (cols.clone(), false)
         }
@@ -231,7 +244,8 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
     let mut g1 = vec![0.0; n_zc];
     let mut g = vec![0.0; n_zc];
     sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
-    let crossed = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (*x > 0.0 && *y <= 0.0) || (*x < 0.0 && *y >= 0.0));
+    let crossed =
+        |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (*x > 0.0 && *y <= 0.0) || (*x < 0.0 && *y >= 0.0));
     let h_min = 1e-12;
     let mut yi = vec![0.0; y.len()];
 
@@ -268,10 +282,22 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                 None => h = hh * 0.25,
             }
             if h < h_min {
-                let mut worst: Vec<(f64, usize)> = st.last_error.iter().enumerate().map(|(i, e)| ((e / (st.tol.atol * sys.y_scale[i] + st.tol.rtol * y[i].abs())).abs(), i)).collect();
+                let mut worst: Vec<(f64, usize)> = st
+                    .last_error
+                    .iter()
+                    .enumerate()
+                    .map(|(i, e)| ((e / (st.tol.atol * sys.y_scale[i] + st.tol.rtol * y[i].abs())).abs(), i))
+                    .collect();
                 worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-                let names: Vec<String> = worst.iter().take(3).map(|(e, i)| format!("`{}` = {:.6e} (error {:.2e})", sys.state_names[*i], y[*i], e)).collect();
-                return Err(Error::Solver { t, msg: format!("step size collapsed below {h_min:e} s; states that misbehaved: {}", names.join(", ")) });
+                let names: Vec<String> = worst
+                    .iter()
+                    .take(3)
+                    .map(|(e, i)| format!("`{}` = {:.6e} (error {:.2e})", sys.state_names[*i], y[*i], e))
+                    .collect();
+                return Err(Error::Solver {
+                    t,
+                    msg: format!("step size collapsed below {h_min:e} s; states that misbehaved: {}", names.join(", ")),
+                });
             }
         };
         // Zero crossings: locate the earliest on the dense output (Illinois on θ), and take the

@@ -168,7 +168,15 @@ impl<'a> Stepper<'a> {
 
     /// Solve M (x - base) - D h (f_fixed + f(x)) = 0 for one stage by simplified Newton,
     /// `mass_rhs` = M base + D h f_fixed precomputed.
-    fn stage(&mut self, t: f64, h: f64, x: &mut [f64], mass_rhs: &[f64], d: &[f64], fx: &mut [f64]) -> Result<bool, StepFailure> {
+    fn stage(
+        &mut self,
+        t: f64,
+        h: f64,
+        x: &mut [f64],
+        mass_rhs: &[f64],
+        d: &[f64],
+        fx: &mut [f64],
+    ) -> Result<bool, StepFailure> {
         let n = x.len();
         let mut mx = vec![0.0; n];
         let mut prev = f64::INFINITY;

@@ -60,14 +60,15 @@ pub fn simulate(sys: &System, sc: &Scenario) -> Run {
 }
 
 pub fn series(run: &Run, sys: &System, name: &str) -> Vec<f64> {
-    run.output(sys, name)
-        .or_else(|| run.state(sys, name))
-        .unwrap_or_else(|| panic!("no output or state `{name}` (outputs: {:?}, states: {:?})", sys.output_names, sys.state_names))
+    run.output(sys, name).or_else(|| run.state(sys, name)).unwrap_or_else(|| {
+        panic!("no output or state `{name}` (outputs: {:?}, states: {:?})", sys.output_names, sys.state_names)
+    })
 }
 
 /// Sum of all air-mass states (`*.m`) at each sample.
 pub fn total_mass(run: &Run, sys: &System) -> Vec<f64> {
-    let idx: Vec<usize> = sys.state_names.iter().enumerate().filter(|(_, n)| n.ends_with(".m")).map(|(k, _)| k).collect();
+    let idx: Vec<usize> =
+        sys.state_names.iter().enumerate().filter(|(_, n)| n.ends_with(".m")).map(|(k, _)| k).collect();
     assert!(!idx.is_empty(), "no mass states");
     run.states.iter().map(|y| idx.iter().map(|&k| y[k]).sum()).collect()
 }

@@ -123,23 +123,9 @@ pub const BRAKE_PIPE: Kind = Kind {
           Darcy wall friction, branch flows at taps, optional nodal leakage. States p[i], q[i].",
     params: &[
         param("length", Dim::LENGTH, "pipe length L from `end_a` (x = 0) to `end_b` (x = L)"),
-        param(
-            "elements",
-            Dim::NONE,
-            "number of equal linear finite elements (thesis Table 3: 150 for 1059.5 m)",
-        ),
-        param_or(
-            "diameter",
-            Dim::LENGTH,
-            0.03246,
-            "inner diameter (thesis Table 1: 3.246 cm, 1-1/4 in schedule 80)",
-        ),
-        param_or(
-            "viscosity",
-            Dim::VISCOSITY,
-            1.95e-5,
-            "dynamic viscosity of air (thesis Table 1: 1.95e-5 Pa s)",
-        ),
+        param("elements", Dim::NONE, "number of equal linear finite elements (thesis Table 3: 150 for 1059.5 m)"),
+        param_or("diameter", Dim::LENGTH, 0.03246, "inner diameter (thesis Table 1: 3.246 cm, 1-1/4 in schedule 80)"),
+        param_or("viscosity", Dim::VISCOSITY, 1.95e-5, "dynamic viscosity of air (thesis Table 1: 1.95e-5 Pa s)"),
         param_or(
             "friction",
             Dim::NONE,
@@ -168,18 +154,8 @@ pub const BRAKE_PIPE: Kind = Kind {
         ),
         param_or("taps", Dim::NONE, 0.0, "number of branch ports `tap[0]` ... `tap[n-1]`"),
         param_or("first_tap", Dim::LENGTH, 0.0, "position of `tap[0]`, measured from `end_a`"),
-        param_or(
-            "tap_spacing",
-            Dim::LENGTH,
-            0.0,
-            "distance between consecutive taps (one car length)",
-        ),
-        param_or(
-            "leak_area",
-            Dim::AREA,
-            0.0,
-            "orifice area to the atmosphere at every node (eq. A3); 0: tight pipe",
-        ),
+        param_or("tap_spacing", Dim::LENGTH, 0.0, "distance between consecutive taps (one car length)"),
+        param_or("leak_area", Dim::AREA, 0.0, "orifice area to the atmosphere at every node (eq. A3); 0: tight pipe"),
     ],
     build: build_pipe,
 };
@@ -368,34 +344,17 @@ impl Component for BrakePipe {
         (0..self.nodes())
             .flat_map(|i| {
                 [
-                    StateSpec {
-                        name: format!("p[{i}]"),
-                        init: self.p0,
-                        scale: 1e5,
-                    },
-                    StateSpec {
-                        name: format!("q[{i}]"),
-                        init: 0.0,
-                        scale: q_scale,
-                    },
+                    StateSpec { name: format!("p[{i}]"), init: self.p0, scale: 1e5 },
+                    StateSpec { name: format!("q[{i}]"), init: 0.0, scale: q_scale },
                 ]
             })
             .collect()
     }
     fn outputs(&self) -> Vec<OutputSpec> {
         vec![
-            OutputSpec {
-                name: "p_end_a".into(),
-                unit: "Pa",
-            },
-            OutputSpec {
-                name: "p_end_b".into(),
-                unit: "Pa",
-            },
-            OutputSpec {
-                name: "mass".into(),
-                unit: "kg",
-            },
+            OutputSpec { name: "p_end_a".into(), unit: "Pa" },
+            OutputSpec { name: "p_end_b".into(), unit: "Pa" },
+            OutputSpec { name: "mass".into(), unit: "kg" },
         ]
     }
     fn mass_matrix(&self) -> Option<Vec<(usize, usize, f64)>> {

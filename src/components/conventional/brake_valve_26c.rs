@@ -98,7 +98,10 @@ pub const BRAKE_HANDLE: Kind = Kind {
         let minimum = p.positive("minimum_reduction")?;
         let full = p.positive("full_service_reduction")?;
         if release <= ATMOSPHERE_PA {
-            return Err(format!("parameter `release_pressure` must be above atmospheric, got {:.2} psig", (release - ATMOSPHERE_PA) / PSI_PA));
+            return Err(format!(
+                "parameter `release_pressure` must be above atmospheric, got {:.2} psig",
+                (release - ATMOSPHERE_PA) / PSI_PA
+            ));
         }
         if full < minimum {
             return Err(format!(

@@ -71,7 +71,12 @@ pub const CAR_CONTROL_DEVICE: Kind = Kind {
         param("recharge_hysteresis", Dim::PRESSURE, "charging starts this far below the threshold"),
         param("pipe_emergency_threshold", Dim::PRESSURE, "brake-pipe pressure below which the car applies emergency"),
         param_or("sampling_period", Dim::TIME, 0.0, "0: decide at threshold crossings; > 0: poll at this period"),
-        param_or("ecp_mode", Dim::NONE, 1.0, "1: ECP mode (cut-out valve energised); 0: cut out, conventional brake in control"),
+        param_or(
+            "ecp_mode",
+            Dim::NONE,
+            1.0,
+            "1: ECP mode (cut-out valve energised); 0: cut out, conventional brake in control",
+        ),
         param_or("beacon_period", Dim::TIME, 1.0, "expected interval of end-of-train beacons"),
         param_or("missed_beacons", Dim::NONE, 3.0, "consecutive missed beacons that make a loss"),
     ],
@@ -79,7 +84,11 @@ pub const CAR_CONTROL_DEVICE: Kind = Kind {
         let band = p.positive("band")?;
         let lead = p.non_negative("lead")?;
         if lead >= band {
-            return Err(format!("parameter `lead` ({:.2} psi) must be smaller than `band` ({:.2} psi)", lead / PSI_PA, band / PSI_PA));
+            return Err(format!(
+                "parameter `lead` ({:.2} psi) must be smaller than `band` ({:.2} psi)",
+                lead / PSI_PA,
+                band / PSI_PA
+            ));
         }
         let ports = vec![
             PortSpec::new("cylinder", PortKind::Pneumatic, PortRole::Sense),
@@ -209,7 +218,8 @@ impl Component for CarControlDevice {
         // The beacon deadline: half a period after the last expected beacon.
         let deadline = d[D_LAST_BEACON_TIME] + (self.missed_beacons + 0.5) * self.beacon_period;
         let deadline = (d[D_BEACON_LOST] < 0.5 && deadline > t).then_some(deadline);
-        let sample = (self.sampling_period > 0.0).then(|| ((t / self.sampling_period).floor() + 1.0) * self.sampling_period);
+        let sample =
+            (self.sampling_period > 0.0).then(|| ((t / self.sampling_period).floor() + 1.0) * self.sampling_period);
         match (deadline, sample) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),

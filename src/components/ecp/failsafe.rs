@@ -18,7 +18,10 @@ pub const END_OF_TRAIN_DEVICE: Kind = Kind {
     doc: "ECP end-of-train device: a beacon every `beacon_period` while healthy.",
     params: &[param_or("beacon_period", Dim::TIME, 1.0, "interval between beacons (thesis 2.3: once a second)")],
     build: |p| {
-        Ok(Box::new(EndOfTrainDevice { ports: vec![PortSpec::new("beacon", PortKind::Signal, PortRole::Owner)], period: p.positive("beacon_period")? }))
+        Ok(Box::new(EndOfTrainDevice {
+            ports: vec![PortSpec::new("beacon", PortKind::Signal, PortRole::Owner)],
+            period: p.positive("beacon_period")?,
+        }))
     },
 };
 

@@ -68,16 +68,7 @@ impl Component for FeedValve {
         &self.ports
     }
     fn outputs(&self) -> Vec<OutputSpec> {
-        vec![
-            OutputSpec {
-                name: "flow".into(),
-                unit: "kg/s",
-            },
-            OutputSpec {
-                name: "opening".into(),
-                unit: "1",
-            },
-        ]
+        vec![OutputSpec { name: "flow".into(), unit: "kg/s" }, OutputSpec { name: "opening".into(), unit: "1" }]
     }
     fn flows(&self, io: &mut Io) {
         // Mass flow from the supply into the pipe.
@@ -87,10 +78,6 @@ impl Component for FeedValve {
     }
     fn eval_outputs(&self, io: &mut Io, out: &mut [f64]) {
         out[0] = self.flow(io);
-        out[1] = if self.max_area > 0.0 {
-            self.area(io.p(1)) / self.max_area
-        } else {
-            0.0
-        };
+        out[1] = if self.max_area > 0.0 { self.area(io.p(1)) / self.max_area } else { 0.0 };
     }
 }

@@ -12,11 +12,7 @@ pub const PLUG: Kind = Kind {
     name: "plug",
     doc: "Closes a pneumatic port: zero flow (a closed angle cock, the last car's brake-pipe end).",
     params: &[],
-    build: |_| {
-        Ok(Box::new(Plug {
-            ports: vec![PortSpec::new("port", PortKind::Pneumatic, PortRole::Flow)],
-        }))
-    },
+    build: |_| Ok(Box::new(Plug { ports: vec![PortSpec::new("port", PortKind::Pneumatic, PortRole::Flow)] })),
 };
 
 impl Component for Plug {

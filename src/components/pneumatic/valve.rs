@@ -22,7 +22,8 @@ pub struct ValvePiston {
 
 pub const VALVE_PISTON: Kind = Kind {
     name: "valve_piston",
-    doc: "Massless valve piston: force balance of three pressure faces and a spring, stroke clamped to [0, max_stroke].",
+    doc:
+        "Massless valve piston: force balance of three pressure faces and a spring, stroke clamped to [0, max_stroke].",
     params: &[
         param("upper_area", Dim::AREA, "face on the pilot chamber, S_k,1"),
         param("middle_area", Dim::AREA, "middle face, S_k,2"),

@@ -108,11 +108,7 @@ impl Component for Chamber {
         vec![OutputSpec { name: "p".into(), unit: "Pa" }]
     }
     fn sparsity(&self) -> Option<Vec<(Out, In)>> {
-        Some(vec![
-            (Out::Potential(0), In::State(0)),
-            (Out::Potential(0), In::Port(1)),
-            (Out::Deriv(0), In::Inflow(0)),
-        ])
+        Some(vec![(Out::Potential(0), In::State(0)), (Out::Potential(0), In::Port(1)), (Out::Deriv(0), In::Inflow(0))])
     }
     fn potentials(&self, io: &mut Io) {
         let v = self.volume(io.p(1));

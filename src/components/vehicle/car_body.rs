@@ -66,7 +66,10 @@ impl CarBody {
     /// Resisting force (N, along +s) at velocity v with brake force `brake`: brakes, Davis, grade.
     pub fn resistance(&self, v: f64, brake: f64) -> f64 {
         let sigma = (v / self.standstill_velocity).tanh();
-        -(brake.max(0.0) + self.davis_a) * sigma - self.davis_b * v - self.davis_c * v * v.abs() - self.mass * G * self.grade
+        -(brake.max(0.0) + self.davis_a) * sigma
+            - self.davis_b * v
+            - self.davis_c * v * v.abs()
+            - self.mass * G * self.grade
     }
 }
 

@@ -116,11 +116,22 @@ pub const DRAFT_GEAR: Kind = Kind {
         param_or("static_friction_ratio", Dim::NONE, 1.0, "mu_s / mu_k of the wedge (eq. 72)"),
         param_or("friction_velocity", Dim::VELOCITY, 0.05, "V_f of eq. 72: rate at which mu reaches mu_k"),
         param_or("hysteresis_velocity", Dim::VELOCITY, 0.01, "v_eps: width of the tanh between loading and unloading"),
-        param_or("rate_share", Dim::NONE, 1.0, "the gear's share of the rate v_front - v_rear (0.5 for two equal gears)"),
+        param_or(
+            "rate_share",
+            Dim::NONE,
+            1.0,
+            "the gear's share of the rate v_front - v_rear (0.5 for two equal gears)",
+        ),
     ],
     build: |p| {
-        let travel = [p.positive("travel_1")?, p.positive("travel_2")?, p.positive("travel_3")?, p.positive("travel_4")?];
-        let force = [p.non_negative("force_1")?, p.non_negative("force_2")?, p.non_negative("force_3")?, p.non_negative("force_4")?];
+        let travel =
+            [p.positive("travel_1")?, p.positive("travel_2")?, p.positive("travel_3")?, p.positive("travel_4")?];
+        let force = [
+            p.non_negative("force_1")?,
+            p.non_negative("force_2")?,
+            p.non_negative("force_3")?,
+            p.non_negative("force_4")?,
+        ];
         for k in 1..4 {
             if travel[k] <= travel[k - 1] {
                 return Err(format!("parameter `travel_{}` must exceed `travel_{k}`", k + 1));
