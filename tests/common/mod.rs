@@ -59,6 +59,19 @@ pub fn simulate(sys: &System, sc: &Scenario) -> Run {
     solver::simulate(sys, sc, &Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("simulate: {e}"))
 }
 
+/// Run a scenario recording only what its `record` list names (everything when it has none), as
+/// `consist run` and `consist compare` do: the figures then come from the same samples as theirs.
+pub fn simulate_recorded(sys: &System, sc: &Scenario) -> Run {
+    let record = solver::resolve_recording(sys, sc).unwrap_or_else(|e| panic!("record: {e}"));
+    solver::simulate(sys, sc, &Options { record, ..Options::default() }, &mut |_| {})
+        .unwrap_or_else(|e| panic!("simulate: {e}"))
+}
+
+/// Time of a scenario's last command, the release time `consist compare` gives the recharge figure.
+pub fn last_command_s(sc: &Scenario) -> Option<f64> {
+    sc.commands.iter().map(|c| c.at_s).reduce(f64::max)
+}
+
 pub fn series(run: &Run, sys: &System, name: &str) -> Vec<f64> {
     run.output(sys, name).or_else(|| run.state(sys, name)).unwrap_or_else(|| {
         panic!("no output or state `{name}` (outputs: {:?}, states: {:?})", sys.output_names, sys.state_names)
