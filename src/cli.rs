@@ -113,7 +113,7 @@ fn check(path: &Path) -> Result<(), Error> {
     for (k, n) in sys.state_names.iter().enumerate() {
         out!("  y[{k}] {n}");
     }
-    out!("algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)", sys.n_algebraic(), sys.z_blocks.len());
+    out!("algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)", sys.n_algebraic(), sys.algebraic_blocks.len());
     for (k, &net) in sys.z_net.iter().enumerate() {
         out!("  z[{k}] {}", sys.nets[net].name);
     }

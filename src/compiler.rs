@@ -14,7 +14,7 @@
 use crate::components::{Component, In, Layout, Out, PortKind, PortRole};
 use crate::error::{Error, Result};
 use crate::model::{FlatModel, Instance};
-use crate::system::{Net, System};
+use crate::system::{AlgebraicBlock, Net, System};
 use petgraph::graph::UnGraph;
 use petgraph::unionfind::UnionFind;
 use std::collections::{BTreeSet, HashMap};
@@ -420,40 +420,77 @@ pub fn compile(model: &FlatModel) -> Result<System> {
     }
     sys.row_of_z = row_of_z;
 
-    // Each unknown's dependence on states, closed through the unknowns it reads.
-    let mut z_ydeps: Vec<BTreeSet<usize>> = (0..n_z).map(|z| row_deps[sys.row_of_z[z]].y.clone()).collect();
-    loop {
-        let mut changed = false;
-        for z in 0..n_z {
-            let others: Vec<usize> = row_deps[sys.row_of_z[z]].z.iter().copied().filter(|&o| o != z).collect();
-            for o in others {
-                let add: Vec<usize> = z_ydeps[o].difference(&z_ydeps[z]).copied().collect();
-                if !add.is_empty() {
-                    changed = true;
-                    z_ydeps[z].extend(add);
-                }
-            }
-        }
-        if !changed {
-            break;
+    // Blocks of unknowns in topological order, each with the components that evaluate its rows.
+    let z_blocks = blocks(&sys, &row_deps);
+    sys.algebraic_blocks = block_evaluation_sets(&sys, &z_blocks, &comps, &layouts, &nets, &pot_deps);
+    // Which unknowns the stepper solves with the states (the DAE's), and which stay solved inside
+    // every evaluation: the force balances of coupler nodes. Their elements are piecewise linear
+    // with stiffness jumping 6500-fold at a slack edge; solved exactly inside f, the stepper sees
+    // the smooth series force, while in the stage Newton a Jacobian from the other side of an
+    // edge stalls the iteration (measured: ten times the Newton failures on the 75-car train).
+    let mut z_in_f = vec![false; n_z];
+    for (b, block) in z_blocks.iter().enumerate() {
+        let nested = block.iter().any(|&z| {
+            let net = sys.z_net[z];
+            nets[net].kind == PortKind::Mechanical && sys.junctions.contains(&net)
+        });
+        sys.algebraic_blocks[b].solved_in_f = nested;
+        for &z in block {
+            z_in_f[z] = nested;
         }
     }
-    // z Jacobian pattern (rows matched to z) and colouring.
-    let z_rows_of: Vec<Vec<usize>> = {
-        let mut v = vec![Vec::new(); n_z];
-        for z in 0..n_z {
-            for &z2 in &row_deps[sys.row_of_z[z]].z {
-                v[z2].push(z); // entry (row of z, column z2)
+    sys.dae_z = (0..n_z).filter(|&z| !z_in_f[z]).collect();
+    let mut dae_col_of_z = vec![usize::MAX; n_z];
+    for (k, &z) in sys.dae_z.iter().enumerate() {
+        dae_col_of_z[z] = n_y + k;
+    }
+    // Each unknown's dependences, closed through the unknowns it reads, one block after the
+    // other in topological order: on the states alone (the ODE, every unknown solved inside f),
+    // and on the DAE's unknowns (only the unknowns solved inside f closed).
+    let mut z_ydeps: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n_z];
+    let mut z_dae_deps: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n_z];
+    for block in &z_blocks {
+        let (mut ode, mut dae) = (BTreeSet::new(), BTreeSet::new());
+        for &z in block {
+            let d = &row_deps[sys.row_of_z[z]];
+            ode.extend(d.y.iter().copied());
+            dae.extend(d.y.iter().copied());
+            for &z2 in d.z.iter().filter(|z2| !block.contains(z2)) {
+                ode.extend(z_ydeps[z2].iter().copied());
+                if z_in_f[z2] {
+                    dae.extend(z_dae_deps[z2].iter().copied());
+                } else {
+                    dae.insert(dae_col_of_z[z2]);
+                }
+            }
+            if !z_in_f[z] {
+                dae.extend(d.z.iter().filter(|z2| !z_in_f[**z2]).map(|&z2| dae_col_of_z[z2]));
             }
         }
-        v
+        for &z in block {
+            z_ydeps[z] = ode.clone();
+            z_dae_deps[z] = dae.clone();
+        }
+    }
+    // The DAE columns an input set (states and unknowns) enters.
+    let dae_columns = |d: &Deps| -> BTreeSet<usize> {
+        let mut c: BTreeSet<usize> = d.y.clone();
+        for &z in &d.z {
+            if z_in_f[z] {
+                c.extend(z_dae_deps[z].iter().copied());
+            } else {
+                c.insert(dae_col_of_z[z]);
+            }
+        }
+        c
     };
-    sys.z_pattern = z_rows_of.clone();
-    sys.z_colours = colour(&z_rows_of, n_z);
-    sys.z_blocks = blocks(&sys, &row_deps);
 
-    // State-derivative pattern.
+    // State-derivative pattern: of the ODE f(y) with every unknown solved inside (`cols`), and
+    // of the DAE in x = (y, z_dae) (`dae_cols`; row n_y + k is the residual matched to the k-th
+    // DAE unknown).
+    let n_x = n_y + sys.dae_z.len();
     let mut cols: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n_y];
+    let mut dae_cols: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n_x];
     for (ci, c) in comps.iter().enumerate() {
         for k in 0..c.states().len() {
             let row = layouts[ci].state_offset + k;
@@ -471,7 +508,17 @@ pub fn compile(model: &FlatModel) -> Result<System> {
             for j in ys {
                 cols[j].insert(row);
             }
+            for j in dae_columns(&d) {
+                dae_cols[j].insert(row);
+            }
+            dae_cols[row].insert(row);
         }
+    }
+    for (k, &z) in sys.dae_z.iter().enumerate() {
+        for j in dae_columns(&row_deps[sys.row_of_z[z]]) {
+            dae_cols[j].insert(n_y + k);
+        }
+        dae_cols[n_y + k].insert(n_y + k);
     }
     // Mass matrix.
     for (ci, c) in comps.iter().enumerate() {
@@ -482,6 +529,7 @@ pub fn compile(model: &FlatModel) -> Result<System> {
                 for (r, cc, v) in entries {
                     sys.mass.push((off + r, off + cc, v));
                     cols[off + cc].insert(off + r);
+                    dae_cols[off + cc].insert(off + r);
                 }
             }
             None => {
@@ -494,6 +542,9 @@ pub fn compile(model: &FlatModel) -> Result<System> {
     let jac_cols: Vec<Vec<usize>> = cols.into_iter().map(|s| s.into_iter().collect()).collect();
     sys.colours = colour(&jac_cols, n_y);
     sys.jac_cols = jac_cols;
+    let dae_cols: Vec<Vec<usize>> = dae_cols.into_iter().map(|s| s.into_iter().collect()).collect();
+    sys.dae_colours = colour(&dae_cols, n_x);
+    sys.dae_cols = dae_cols;
     sys.n_components_graph = petgraph::algo::connected_components(&graph);
     sys.instance_names = model.instances.iter().map(|i| i.name.clone()).collect();
     sys.instance_kinds = model.instances.iter().map(|i| i.kind.name).collect();
@@ -524,6 +575,85 @@ fn colour(cols: &[Vec<usize>], n_rows_hint: usize) -> Vec<Vec<usize>> {
         }
     }
     groups
+}
+
+/// For each block, the components its rows need, so that Newton-Raphson on one block evaluates
+/// only them: the owners whose potential reads one of its unknowns (a chamber whose volume
+/// follows a piston's stroke), the components whose residuals are its rows, and the flow
+/// components on its junctions.
+fn block_evaluation_sets(
+    sys: &System,
+    z_blocks: &[Vec<usize>],
+    comps: &[Box<dyn Component>],
+    layouts: &[Layout],
+    nets: &[Net],
+    pot_deps: &[Deps],
+) -> Vec<AlgebraicBlock> {
+    let mut block_of_z = vec![0; sys.z_net.len()];
+    for (b, block) in z_blocks.iter().enumerate() {
+        for &z in block {
+            block_of_z[z] = b;
+        }
+    }
+    let mut comp_of_row = vec![usize::MAX; sys.n_comp_res];
+    for (ci, c) in comps.iter().enumerate() {
+        for r in 0..c.n_residuals() {
+            comp_of_row[layouts[ci].residual_offset + r] = ci;
+        }
+    }
+    let mut potential_comps: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); z_blocks.len()];
+    for (k, net) in nets.iter().enumerate() {
+        if let Some((owner, _)) = net.owner {
+            for &z in &pot_deps[k].z {
+                potential_comps[block_of_z[z]].insert(owner);
+            }
+        }
+    }
+    z_blocks
+        .iter()
+        .zip(potential_comps)
+        .map(|(block, potential_comps)| {
+            let rows: Vec<usize> = block.iter().map(|&z| sys.row_of_z[z]).collect();
+            let mut residual_comps = BTreeSet::new();
+            let mut flow_comps = BTreeSet::new();
+            let mut junction_nets = Vec::new();
+            for &row in &rows {
+                if row < sys.n_comp_res {
+                    residual_comps.insert(comp_of_row[row]);
+                } else {
+                    let net = sys.junctions[row - sys.n_comp_res];
+                    junction_nets.push(net);
+                    for &(c, p) in &nets[net].members {
+                        if comps[c].ports()[p].role == PortRole::Flow {
+                            flow_comps.insert(c);
+                        }
+                    }
+                }
+            }
+            // A node between force elements follows the bodies it joins: their positions are
+            // the anchors of its warm start.
+            let mut anchor_nets = BTreeSet::new();
+            for &c in &flow_comps {
+                for (p, spec) in comps[c].ports().iter().enumerate() {
+                    let net = layouts[c].port_net[p];
+                    if spec.kind == PortKind::Mechanical && nets[net].owner.is_some() {
+                        anchor_nets.insert(net);
+                    }
+                }
+            }
+            let mechanical = block.iter().all(|&z| nets[sys.z_net[z]].kind == PortKind::Mechanical);
+            AlgebraicBlock {
+                anchor_nets: if mechanical { anchor_nets.into_iter().collect() } else { Vec::new() },
+                unknowns: block.clone(),
+                rows,
+                potential_comps: potential_comps.into_iter().collect(),
+                residual_comps: residual_comps.into_iter().collect(),
+                flow_comps: flow_comps.into_iter().collect(),
+                junction_nets,
+                solved_in_f: true,
+            }
+        })
+        .collect()
 }
 
 /// Strongly connected blocks of the algebraic unknowns (BLT), each solved as one dense system.

@@ -56,7 +56,7 @@ fn compare(sys: &System, y: &[f64], d: &[f64]) -> (f64, f64, String) {
     sys.update_discrete(&mut ws, 0.0, y, &mut d).unwrap();
     let mut f0 = vec![0.0; n];
     sys.rhs(&mut ws, 0.0, y, &d, &mut f0).unwrap();
-    let z_base = ws.z.clone();
+    let base = ws.warm_start();
     let mut coloured: Vec<Vec<f64>> = sys.jac_cols.iter().map(|c| vec![0.0; c.len()]).collect();
     sys.jacobian(&mut ws, 0.0, y, &d, &f0, &mut coloured).unwrap();
 
@@ -66,7 +66,7 @@ fn compare(sys: &System, y: &[f64], d: &[f64]) -> (f64, f64, String) {
         let mut yp = y.to_vec();
         yp[j] = y[j] + (y[j].abs() * 1e-7).max(sys.y_scale[j] * 1e-7);
         let h = yp[j] - y[j];
-        ws.z.copy_from_slice(&z_base);
+        ws.set_warm_start(&base);
         let mut fp = vec![0.0; n];
         sys.rhs(&mut ws, 0.0, &yp, &d, &mut fp).unwrap();
         for r in 0..n {

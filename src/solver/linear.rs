@@ -1,5 +1,9 @@
-//! The Newton matrix W = M - c J of the implicit stages, on the system's sparse pattern, and its
-//! LU factorisation by faer. The symbolic factorisation is computed once per system.
+//! The Newton matrix of the implicit stages on the DAE's sparse pattern, and its LU
+//! factorisation by faer. The symbolic factorisation is computed once per system.
+//!
+//! For x = (y, z) the stage equations are M (y - base) - c f(y, z) = 0 on the state rows and
+//! g(y, z) = 0 on the algebraic rows, so the matrix is W = M - c J on the state rows and -J on
+//! the algebraic rows (not scaled by c, so that partial pivoting sees rows of their own size).
 
 use crate::system::System;
 use faer::linalg::solvers::Solve;
@@ -10,45 +14,50 @@ pub struct NewtonMatrix {
     mat: SparseColMat<usize, f64>,
     /// Mass-matrix value at each stored entry, in storage order.
     mass_vals: Vec<f64>,
+    /// Whether each stored entry is on an algebraic row.
+    algebraic: Vec<bool>,
     symbolic: SymbolicLu<usize>,
     lu: Option<Lu<usize, f64>>,
 }
 
 impl NewtonMatrix {
     pub fn new(sys: &System) -> Result<NewtonMatrix, String> {
-        let n = sys.n_states();
-        let mut trip = Vec::with_capacity(sys.jacobian_nonzeros());
-        for (j, rows) in sys.jac_cols.iter().enumerate() {
+        let n = sys.n_unknowns();
+        let n_y = sys.n_states();
+        let cols = &sys.dae_cols;
+        let mut trip = Vec::with_capacity(cols.iter().map(Vec::len).sum());
+        for (j, rows) in cols.iter().enumerate() {
             for &r in rows {
                 trip.push(Triplet::new(r, j, 0.0));
             }
         }
         let mat = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).map_err(|e| format!("{e:?}"))?;
-        // Storage order is column-major with sorted rows: the order of `jac_cols`.
+        // Storage order is column-major with sorted rows: the order of `dae_cols`.
         let mut pos = std::collections::HashMap::new();
-        let mut k = 0;
-        for (j, rows) in sys.jac_cols.iter().enumerate() {
+        let mut algebraic = Vec::new();
+        for (j, rows) in cols.iter().enumerate() {
             for &r in rows {
-                pos.insert((r, j), k);
-                k += 1;
+                pos.insert((r, j), algebraic.len());
+                algebraic.push(r >= n_y);
             }
         }
-        let mut mass_vals = vec![0.0; k];
+        let mut mass_vals = vec![0.0; algebraic.len()];
         for &(r, c, v) in &sys.mass {
             mass_vals[pos[&(r, c)]] += v;
         }
         let symbolic = SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?;
-        Ok(NewtonMatrix { mat, mass_vals, symbolic, lu: None })
+        Ok(NewtonMatrix { mat, mass_vals, algebraic, symbolic, lu: None })
     }
 
-    /// Factorise W = M - c J, J given per column in the order of `jac_cols`.
+    /// Factorise W = M - c J (state rows) and -J (algebraic rows), J given per column in the
+    /// order of `dae_cols`.
     pub fn factor(&mut self, c: f64, jac: &[Vec<f64>]) -> Result<(), String> {
         {
             let vals = self.mat.val_mut();
             let mut k = 0;
             for col in jac {
                 for &v in col {
-                    vals[k] = self.mass_vals[k] - c * v;
+                    vals[k] = if self.algebraic[k] { -v } else { self.mass_vals[k] - c * v };
                     k += 1;
                 }
             }
@@ -69,15 +78,17 @@ impl NewtonMatrix {
         lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(b, n, 1));
     }
 
-    /// y = M x.
+    /// out = M x on the state rows (the algebraic rows of M are zero).
     pub fn mass_times(&self, sys: &System, x: &[f64], out: &mut [f64]) {
+        let n_y = sys.n_states();
         if sys.mass_identity {
-            out.copy_from_slice(x);
-            return;
+            out[..n_y].copy_from_slice(&x[..n_y]);
+        } else {
+            out[..n_y].iter_mut().for_each(|v| *v = 0.0);
+            for &(r, c, v) in &sys.mass {
+                out[r] += v * x[c];
+            }
         }
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for &(r, c, v) in &sys.mass {
-            out[r] += v * x[c];
-        }
+        out[n_y..].iter_mut().for_each(|v| *v = 0.0);
     }
 }

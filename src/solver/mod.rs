@@ -177,7 +177,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         .map_err(|e| Error::Solver { t: 0.0, msg: e })?;
     let t_end = sc.duration_s;
     let mut t = 0.0;
-    let mut y = sys.y0.clone();
+    let n_y = sys.n_states();
     let mut d = sys.d0.clone();
     let mut next_cmd = 0;
     let eps_t = |t: f64| 1e-12 * t.abs().max(1.0);
@@ -189,7 +189,9 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         }
     };
     apply_commands(t, &mut next_cmd, &mut d);
-    sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
+    sys.update_discrete(&mut st.ws, t, &sys.y0, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
+    // The DAE unknowns x = (y, z), the algebraic ones consistent with the initial states.
+    let mut x = sys.dae_unknowns(&st.ws, &sys.y0);
 
     let (output_columns, everything) = match &opts.record {
         Recording::All => ((0..sys.output_names.len()).collect::<Vec<_>>(), true),
@@ -220,7 +222,13 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
     wanted.extend(until.map(|u| u.0));
     let record_comps = sys.output_components(&wanted);
     // Record a sample; true when the stop condition holds.
-    let mut record = |st: &mut Stepper, t: f64, y: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
+    let mut record = |st: &mut Stepper, t: f64, x: &[f64], d: &[f64], run: &mut Run| -> Result<bool> {
+        // Outputs at the unknowns solved exactly for the sampled states (warm-started from the
+        // dense output's).
+        let y = &x[..n_y];
+        for (k, &z) in sys.dae_z.iter().enumerate() {
+            st.ws.z[z] = x[n_y + k];
+        }
         sys.outputs_of(&mut st.ws, t, y, d, &mut out, &record_comps).map_err(|e| eval_error(t, e))?;
         run.times.push(t);
         if everything {
@@ -236,18 +244,18 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             None => false,
         })
     };
-    let mut stopped = record(&mut st, t, &y, &d, &mut run)?;
+    let mut stopped = record(&mut st, t, &x, &d, &mut run)?;
     let mut n_sample = 1u64;
     let mut h = opts.h_initial.min(sc.sample_s);
     let n_zc = sys.n_zc;
     let mut g0 = vec![0.0; n_zc];
     let mut g1 = vec![0.0; n_zc];
     let mut g = vec![0.0; n_zc];
-    sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
+    sys.zero_crossings(&mut st.ws, t, &x, &d, &mut g0).map_err(|e| eval_error(t, e))?;
     let crossed =
         |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (*x > 0.0 && *y <= 0.0) || (*x < 0.0 && *y >= 0.0));
     let h_min = 1e-12;
-    let mut yi = vec![0.0; y.len()];
+    let mut yi = vec![0.0; x.len()];
 
     while !stopped && t < t_end - eps_t(t_end) {
         let mut t_stop = t_end;
@@ -264,11 +272,11 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             if clipped {
                 hh = t_stop - t;
             }
-            match st.attempt(t, &y, &d, hh).map_err(|f| step_error(t, f))? {
+            match st.attempt(t, &x, &d, hh).map_err(|f| step_error(t, f))? {
                 Some(step) if step.err <= 1.0 => {
                     let factor = if step.err == 0.0 { 4.0 } else { (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
                     // Keep h when the change is small, so the LU can be reused.
-                    let newh = if (1.0..1.2).contains(&factor) { hh } else { hh * factor };
+                    let newh = if (1.0..1.5).contains(&factor) { hh } else { hh * factor };
                     if !clipped || newh < h {
                         h = newh;
                     }
@@ -286,13 +294,13 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                     .last_error
                     .iter()
                     .enumerate()
-                    .map(|(i, e)| ((e / (st.tol.atol * sys.y_scale[i] + st.tol.rtol * y[i].abs())).abs(), i))
+                    .map(|(i, e)| ((e / (st.tol.atol * sys.unknown_scale(i) + st.tol.rtol * x[i].abs())).abs(), i))
                     .collect();
                 worst.sort_by(|a, b| b.0.total_cmp(&a.0));
                 let names: Vec<String> = worst
                     .iter()
                     .take(3)
-                    .map(|(e, i)| format!("`{}` = {:.6e} (error {:.2e})", sys.state_names[*i], y[*i], e))
+                    .map(|(e, i)| format!("`{}` = {:.6e} (error {:.2e})", sys.unknown_name(*i), x[*i], e))
                     .collect();
                 return Err(Error::Solver {
                     t,
@@ -305,7 +313,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
         let mut theta_end = 1.0;
         let mut event = false;
         if n_zc > 0 {
-            sys.zero_crossings(&mut st.ws, t1, &step.y1, &d, &mut g1).map_err(|e| eval_error(t1, e))?;
+            sys.zero_crossings(&mut st.ws, t1, &step.y1, &d, &mut g1).map_err(|e| eval_error(t, e))?;
             if crossed(&g0, &g1) {
                 let (mut lo, mut hi) = (0.0, 1.0);
                 let k = (0..n_zc).find(|&k| (g0[k] > 0.0 && g1[k] <= 0.0) || (g0[k] < 0.0 && g1[k] >= 0.0)).unwrap();
@@ -318,7 +326,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
                     if !(th > lo && th < hi) {
                         th = 0.5 * (lo + hi);
                     }
-                    interpolate(&y, &step.yg, &step.y1, th, &mut yi);
+                    interpolate(&x, &step.yg, &step.y1, th, &mut yi);
                     sys.zero_crossings(&mut st.ws, t + th * h_used, &yi, &d, &mut g).map_err(|e| eval_error(t, e))?;
                     if crossed(&g0, &g) {
                         hi = th;
@@ -344,7 +352,7 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             if ts > t_new + eps_t(t_new) || ts > t_end + eps_t(t_end) {
                 break;
             }
-            interpolate(&y, &step.yg, &step.y1, ((ts - t) / h_used).clamp(0.0, 1.0), &mut yi);
+            interpolate(&x, &step.yg, &step.y1, ((ts - t) / h_used).clamp(0.0, 1.0), &mut yi);
             n_sample += 1;
             progress(ts);
             if record(&mut st, ts, &yi, &d, &mut run)? {
@@ -358,11 +366,11 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             break;
         }
         if theta_end < 1.0 {
-            interpolate(&y, &step.yg, &step.y1, theta_end, &mut yi);
-            y.copy_from_slice(&yi);
+            interpolate(&x, &step.yg, &step.y1, theta_end, &mut yi);
+            x.copy_from_slice(&yi);
             st.f_n_valid = false;
         } else {
-            y = step.y1;
+            x = step.y1;
             st.accepted(step.f1);
         }
         t = t_new;
@@ -377,27 +385,33 @@ pub fn simulate(sys: &System, sc: &Scenario, opts: &Options, progress: &mut dyn 
             }
         }
         if event {
-            sys.update_discrete(&mut st.ws, t, &y, &mut d).map_err(|m| Error::Solver { t, msg: m })?;
+            for (k, &z) in sys.dae_z.iter().enumerate() {
+                st.ws.z[z] = x[n_y + k];
+            }
+            sys.update_discrete(&mut st.ws, t, &x[..n_y], &mut d).map_err(|m| Error::Solver { t, msg: m })?;
             st.stats.events += 1;
-            if d != d_before_event && st.dynamics_changed(t, &y, &d_before_event, &d).map_err(|f| step_error(t, f))? {
+            if d != d_before_event
+                && st.dynamics_changed(t, &mut x, &d_before_event, &d).map_err(|f| step_error(t, f))?
+            {
                 st.restart();
                 // A switch starts a fast transient (a pilot chamber fills in ~15 ms): restart
                 // with a small step rather than fail Newton with the old one.
                 h = h.min(opts.h_after_event);
             }
             if n_zc > 0 {
-                sys.zero_crossings(&mut st.ws, t, &y, &d, &mut g0).map_err(|e| eval_error(t, e))?;
+                sys.zero_crossings(&mut st.ws, t, &x, &d, &mut g0).map_err(|e| eval_error(t, e))?;
             }
         } else {
             std::mem::swap(&mut g0, &mut g1);
         }
     }
     if run.times.last() != Some(&t) {
-        record(&mut st, t, &y, &d, &mut run)?;
+        record(&mut st, t, &x, &d, &mut run)?;
     }
     run.t_end = t;
     run.stats = st.stats.clone();
     run.stats.phase_evaluations = st.ws.phase_evaluations;
+    run.stats.block_evaluations = st.ws.block_evaluations;
     run.wall_time_s = wall.elapsed().as_secs_f64();
     Ok(run)
 }

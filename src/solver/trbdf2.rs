@@ -30,6 +30,8 @@ pub struct Stats {
     pub rhs_evaluations: u64,
     /// Evaluations of the components' phases, all purposes (f, algebraic Newton, outputs, events).
     pub phase_evaluations: u64,
+    /// Evaluations of one block of algebraic unknowns (the Newton-Raphson inside f).
+    pub block_evaluations: u64,
     pub events: u64,
 }
 
@@ -78,12 +80,12 @@ pub struct Stepper<'a> {
 
 impl<'a> Stepper<'a> {
     pub fn new(sys: &'a System, tol: Tolerances) -> Result<Self, String> {
-        let n = sys.n_states();
+        let n = sys.n_unknowns();
         Ok(Stepper {
             sys,
             ws: sys.workspace(),
             w: NewtonMatrix::new(sys)?,
-            jac: sys.jac_cols.iter().map(|c| vec![0.0; c.len()]).collect(),
+            jac: sys.dae_cols.iter().map(|c| vec![0.0; c.len()]).collect(),
             jac_fresh: false,
             jac_valid: false,
             factored_h: f64::NAN,
@@ -96,19 +98,44 @@ impl<'a> Stepper<'a> {
         })
     }
 
-    /// Whether a discrete change at (t, y) from `d_old` to `d_new` changed the derivative. Many
+    /// Whether a discrete change at (t, x) from `d_old` to `d_new` changed the derivative. Many
     /// changes do not (a beacon count, a controller mode that drives no valve yet); those keep the
-    /// step size and the LU. Leaves `f_n` valid for `d_new`.
-    pub fn dynamics_changed(&mut self, t: f64, y: &[f64], d_old: &[f64], d_new: &[f64]) -> Result<bool, StepFailure> {
-        if !self.f_n_valid {
-            self.ensure_f_n(t, y, d_old)?;
-        }
-        let mut f = vec![0.0; y.len()];
-        self.rhs(t, y, d_new, &mut f)?;
-        let changed = f != self.f_n;
+    /// step size and the LU. Both sides are evaluated with their unknowns solved from the same
+    /// start, so an unchanged system compares equal. Leaves x's unknowns consistent with `d_new`
+    /// and `f_n` valid for it.
+    pub fn dynamics_changed(
+        &mut self,
+        t: f64,
+        x: &mut [f64],
+        d_old: &[f64],
+        d_new: &[f64],
+    ) -> Result<bool, StepFailure> {
+        let n_y = self.sys.n_states();
+        let mut f_old = vec![0.0; x.len()];
+        let mut x_old = x.to_vec();
+        self.consistent(t, &mut x_old, d_old)?;
+        self.rhs(t, &x_old, d_old, &mut f_old)?;
+        self.consistent(t, x, d_new)?;
+        let mut f = vec![0.0; x.len()];
+        self.rhs(t, x, d_new, &mut f)?;
+        let changed = f[..n_y] != f_old[..n_y] || x[n_y..] != x_old[n_y..];
         self.f_n = f;
         self.f_n_valid = true;
         Ok(changed)
+    }
+
+    /// Solves x's algebraic unknowns for its states at (t, d) by the system's block Newton-Raphson
+    /// (a consistent start after an event), warm-started from x's.
+    pub fn consistent(&mut self, t: f64, x: &mut [f64], d: &[f64]) -> Result<(), StepFailure> {
+        let n_y = self.sys.n_states();
+        for (k, &z) in self.sys.dae_z.iter().enumerate() {
+            self.ws.z[z] = x[n_y + k];
+        }
+        self.sys.solve_algebraic(&mut self.ws, t, &x[..n_y], d).map_err(StepFailure::Eval)?;
+        for (k, &z) in self.sys.dae_z.iter().enumerate() {
+            x[n_y + k] = self.ws.z[z];
+        }
+        Ok(())
     }
 
     /// After a discrete event that changed the dynamics (`dynamics_changed` has already
@@ -118,20 +145,31 @@ impl<'a> Stepper<'a> {
         self.jac_fresh = false;
     }
 
-    fn rhs(&mut self, t: f64, y: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
+    fn rhs(&mut self, t: f64, x: &[f64], d: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
         self.stats.rhs_evaluations += 1;
-        self.sys.rhs(&mut self.ws, t, y, d, out).map_err(StepFailure::Eval)
+        self.sys.dae_residual(&mut self.ws, t, x, d, out).map_err(StepFailure::Eval)
     }
 
-    fn set_weights(&mut self, y: &[f64]) {
-        for i in 0..y.len() {
-            self.weights[i] = 1.0 / (self.tol.atol * self.sys.y_scale[i] + self.tol.rtol * y[i].abs());
+    fn set_weights(&mut self, x: &[f64]) {
+        for i in 0..x.len() {
+            self.weights[i] = 1.0 / (self.tol.atol * self.sys.unknown_scale(i) + self.tol.rtol * x[i].abs());
         }
     }
 
-    /// Weighted max norm.
+    /// Weighted max norm over all unknowns (Newton increments).
     pub fn norm(&self, v: &[f64]) -> f64 {
         v.iter().zip(&self.weights).map(|(a, w)| (a * w).abs()).fold(0.0, f64::max)
+    }
+
+    /// Weighted max norm over the states only (the local error: the algebraic unknowns follow
+    /// the states, and at a kink of a piecewise law they move by more than their own tolerance).
+    pub fn state_norm(&self, v: &[f64]) -> f64 {
+        let n_y = self.sys.n_states();
+        self.norm_range(v, 0..n_y)
+    }
+
+    fn norm_range(&self, v: &[f64], r: std::ops::Range<usize>) -> f64 {
+        v[r.clone()].iter().zip(&self.weights[r]).map(|(a, w)| (a * w).abs()).fold(0.0, f64::max)
     }
 
     pub fn ensure_f_n(&mut self, t: f64, y: &[f64], d: &[f64]) -> Result<(), StepFailure> {
@@ -148,9 +186,9 @@ impl<'a> Stepper<'a> {
     fn update_jacobian(&mut self, t: f64, y: &[f64], d: &[f64]) -> Result<(), StepFailure> {
         self.ensure_f_n(t, y, d)?;
         let f0 = self.f_n.clone();
-        self.sys.jacobian(&mut self.ws, t, y, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
+        self.sys.dae_jacobian(&mut self.ws, t, y, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
         self.stats.jacobians += 1;
-        self.stats.rhs_evaluations += self.sys.colours.len() as u64;
+        self.stats.rhs_evaluations += self.sys.dae_colours.len() as u64;
         self.jac_fresh = true;
         self.jac_valid = true;
         self.factored_h = f64::NAN;
@@ -185,7 +223,10 @@ impl<'a> Stepper<'a> {
         while it < NEWTON_MAX_ITER {
             self.rhs(t, x, d, fx)?;
             self.w.mass_times(self.sys, x, &mut mx);
-            let mut r: Vec<f64> = (0..n).map(|i| mass_rhs[i] + D * h * fx[i] - mx[i]).collect();
+            // State rows: M (base - x) + D h f; algebraic rows: g (the matrix has -dg/dx there).
+            let n_y = self.sys.n_states();
+            let mut r: Vec<f64> =
+                (0..n).map(|i| if i < n_y { mass_rhs[i] + D * h * fx[i] - mx[i] } else { fx[i] }).collect();
             self.w.solve(&mut r);
             let dn = self.norm(&r);
             if !dn.is_finite() {
@@ -196,9 +237,9 @@ impl<'a> Stepper<'a> {
             // chamber filling), so refresh the Jacobian at the current iterate once and go on.
             if it > 0 && rate > 0.5 && !refreshed {
                 let f0 = fx.to_vec();
-                self.sys.jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
+                self.sys.dae_jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
                 self.stats.jacobians += 1;
-                self.stats.rhs_evaluations += self.sys.colours.len() as u64;
+                self.stats.rhs_evaluations += self.sys.dae_colours.len() as u64;
                 self.jac_fresh = true;
                 self.factored_h = f64::NAN;
                 self.factor(h)?;
@@ -259,11 +300,17 @@ impl<'a> Stepper<'a> {
                 ok2 = self.stage(t + h, h, &mut y1, &rhs2, d, &mut f1)?;
             }
             if ok1 && ok2 {
+                let n_y = self.sys.n_states();
                 let mut est: Vec<f64> = (0..n)
-                    .map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - self.f_n[i]) / GAMMA))
+                    .map(|i| {
+                        if i >= n_y {
+                            return 0.0;
+                        }
+                        ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - self.f_n[i]) / GAMMA)
+                    })
                     .collect();
                 self.w.solve(&mut est);
-                let err = self.norm(&est);
+                let err = self.state_norm(&est);
                 self.last_error = est;
                 return Ok(Some(Step { y1, yg, f1, err }));
             }
