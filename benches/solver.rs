@@ -13,7 +13,7 @@ fn two_reservoirs(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("two_reservoirs.yaml")).unwrap();
     let sc = flat.scenarios[0].clone();
     c.bench_function("two_reservoirs_120s", |b| {
-        b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap())
+        b.iter(|| consist::solver::simulate(&sys, &sc.plan(&sys).unwrap(), &Default::default(), &mut |_| {}).unwrap())
     });
 }
 
@@ -21,19 +21,17 @@ fn ecp_single_car(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
     let sc = flat.scenarios[0].clone();
     c.bench_function("ecp_single_car_80s", |b| {
-        b.iter(|| consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {}).unwrap())
+        b.iter(|| consist::solver::simulate(&sys, &sc.plan(&sys).unwrap(), &Default::default(), &mut |_| {}).unwrap())
     });
 }
 
 fn s4200_suite(c: &mut Criterion) {
-    let (flat, sys) = consist::load_system(&model("s4200_rack_50.yaml")).unwrap();
+    let (_, sys) = consist::load_system(&model("s4200_rack_50.yaml")).unwrap();
     let mut g = c.benchmark_group("s4200");
     g.sample_size(10);
-    g.bench_function("rack_50_all_five_tests", |b| {
-        b.iter(|| consist::s4200::run_suite(&flat, &sys, 0, &|_, _| {}).unwrap())
-    });
+    g.bench_function("rack_50_all_five_tests", |b| b.iter(|| consist::s4200::run_suite(&sys, 0, &|_, _| {}).unwrap()));
     g.bench_function("rack_50_all_five_tests_one_thread", |b| {
-        b.iter(|| consist::s4200::run_suite(&flat, &sys, 1, &|_, _| {}).unwrap())
+        b.iter(|| consist::s4200::run_suite(&sys, 1, &|_, _| {}).unwrap())
     });
     g.finish();
 }
@@ -41,14 +39,12 @@ fn s4200_suite(c: &mut Criterion) {
 fn conventional_rack_emergency(c: &mut Criterion) {
     let (flat, sys) = consist::load_system(&model("conventional_rack_50.yaml")).unwrap();
     let sc = flat.scenarios.iter().find(|s| s.name == "emergency").unwrap().clone();
-    let opts = consist::solver::Options {
-        record: consist::solver::resolve_recording(&sys, &sc).unwrap(),
-        ..Default::default()
-    };
+    let plan = sc.plan(&sys).unwrap();
+    let opts = consist::solver::Options::default();
     let mut g = c.benchmark_group("conventional");
     g.sample_size(10);
     g.bench_function("rack_50_emergency_40s", |b| {
-        b.iter(|| consist::solver::simulate(&sys, &sc, &opts, &mut |_| {}).unwrap())
+        b.iter(|| consist::solver::simulate(&sys, &plan, &opts, &mut |_| {}).unwrap())
     });
     g.finish();
 }

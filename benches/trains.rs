@@ -21,12 +21,10 @@ fn model(name: &str) -> std::path::PathBuf {
 fn bench_scenario(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, name: &str, scenario: &str) {
     let (flat, sys) = consist::load_system(&model(&format!("{name}.yaml"))).unwrap();
     let sc = flat.scenarios.iter().find(|s| s.name == scenario).unwrap().clone();
-    let opts = consist::solver::Options {
-        record: consist::solver::resolve_recording(&sys, &sc).unwrap(),
-        ..Default::default()
-    };
+    let plan = sc.plan(&sys).unwrap();
+    let opts = consist::solver::Options::default();
     g.bench_function(format!("{name}_{scenario}_{:.0}s", sc.duration_s), |b| {
-        b.iter(|| consist::solver::simulate(&sys, &sc, &opts, &mut |_| {}).unwrap())
+        b.iter(|| consist::solver::simulate(&sys, &plan, &opts, &mut |_| {}).unwrap())
     });
 }
 

@@ -96,8 +96,7 @@ fn check(path: &Path) -> Result<(), Error> {
     let (flat, sys) = consist::load_system(path)?;
     // Validate every scenario against the compiled system, as `run` would.
     for sc in &flat.scenarios {
-        solver::resolve_commands(&sys, sc)?;
-        solver::resolve_recording(&sys, sc)?;
+        sc.plan(&sys)?;
         if let Some(u) = &sc.until {
             if sys.output_index(&u.output).is_none() {
                 return Err(u.origin.error(format!(
@@ -151,8 +150,8 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
     let sc = pick_scenario(&flat, scenario)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let bar = progress_bar(sc.duration_s);
-    let opts = solver::Options { record: solver::resolve_recording(&sys, &sc)?, ..Default::default() };
-    let run = solver::simulate(&sys, &sc, &opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    let plan = sc.plan(&sys)?;
+    let run = solver::simulate(&sys, &plan, &Default::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
     output::write_timeseries(out, &sys, &run)?;
     output::write_summary(out, &sys, &run, &sc.name)?;
@@ -178,8 +177,8 @@ fn simulate_into(path: &Path, scenario: Option<&str>, dir: &Path, bars: &indicat
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let bar = bars.add(progress_bar(sc.duration_s));
     bar.set_message(sys.name.clone());
-    let opts = solver::Options { record: solver::resolve_recording(&sys, &sc)?, ..Default::default() };
-    let run = solver::simulate(&sys, &sc, &opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    let plan = sc.plan(&sys)?;
+    let run = solver::simulate(&sys, &plan, &Default::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
     output::write_timeseries(dir, &sys, &run)?;
     output::write_summary(dir, &sys, &run, &sc.name)?;
@@ -282,14 +281,14 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(),
 }
 
 fn s4200(path: &Path, out: &Path, threads: usize) -> Result<(), Error> {
-    let (flat, sys) = consist::load_system(path)?;
+    let (_flat, sys) = consist::load_system(path)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let plans = consist::s4200::test_plans();
     let total: f64 = plans.iter().map(|p| p.1).sum();
     let bar = progress_bar(total);
     // Simulated time reached by each test; the tests run side by side.
     let reached = std::sync::Mutex::new(vec![0.0; plans.len()]);
-    let suite = consist::s4200::run_suite(&flat, &sys, threads, &|name, t| {
+    let suite = consist::s4200::run_suite(&sys, threads, &|name, t| {
         let Some(k) = plans.iter().position(|p| p.0 == name) else { return };
         let mut r = reached.lock().unwrap();
         r[k] = t;

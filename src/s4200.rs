@@ -4,8 +4,6 @@
 //! figures are measured on every car's cylinder and the worst car is reported.
 
 use crate::error::{Error, Result};
-use crate::model::library::Origin;
-use crate::model::{Command, FlatModel, Scenario};
 use crate::solver::{self, Run};
 use crate::system::System;
 use crate::units::pa_to_psig;
@@ -341,12 +339,7 @@ pub struct Suite {
 
 /// Run all five tests, each an independent simulation of the same system, on up to `threads`
 /// threads (0: one per core). `progress(test, t)` is called from the worker threads.
-pub fn run_suite(
-    flat: &FlatModel,
-    sys: &System,
-    threads: usize,
-    progress: &(dyn Fn(&str, f64) + Sync),
-) -> Result<Suite> {
+pub fn run_suite(sys: &System, threads: usize, progress: &(dyn Fn(&str, f64) + Sync)) -> Result<Suite> {
     let wall = std::time::Instant::now();
     let cars = find_cars(sys);
     if cars.is_empty() {
@@ -356,32 +349,23 @@ pub fn run_suite(
         )));
     }
     let target = heu_command(sys)?;
-    // The commands' origin (for error messages) is shared by reference count within a thread,
-    // so each test builds its own from a copy of the source.
-    let source: crate::yaml::Source =
-        flat.source.as_deref().cloned().ok_or_else(|| Error::Usage("model has no source".into()))?;
+    let target = sys.discrete_index(&target).ok_or_else(|| Error::Usage(format!("no settable state `{target}`")))?;
     // Record only what the figures and plots read: every car's three pressures.
     let columns: Vec<usize> =
         cars.iter().flat_map(|c| [c.cylinder, c.auxiliary].into_iter().chain(c.emergency)).collect();
-    let opts = solver::Options { record: solver::Recording::Outputs(columns), ..Default::default() };
+    let opts = solver::Options::default();
     let plans = test_plans();
-    let run_one = |(name, duration, plan): &(&'static str, f64, Vec<(f64, f64)>)| -> Result<(TestResult, Run)> {
-        let origin = Origin { src: std::rc::Rc::new(source.clone()), path: Default::default() };
-        let sc = Scenario {
-            name: name.to_string(),
+    let run_one = |(name, duration, commands): &(&'static str, f64, Vec<(f64, f64)>)| -> Result<(TestResult, Run)> {
+        let plan = solver::Plan {
             duration_s: *duration,
             sample_s: SAMPLE_S,
+            commands: commands.iter().map(|&(at_s, value)| solver::Command { at_s, index: target, value }).collect(),
             until: None,
-            commands: plan
-                .iter()
-                .map(|&(t, v)| Command { at_s: t, target: target.clone(), value: v, origin: origin.clone() })
-                .collect(),
-            record: None,
-            origin: None,
+            recording: solver::Recording::Outputs(columns.clone()),
         };
-        let run = solver::simulate(sys, &sc, &opts, &mut |t| progress(name, t))?;
+        let run = solver::simulate(sys, &plan, &opts, &mut |t| progress(name, t))?;
         let recorded = recorded_cars(sys, &run);
-        Ok((evaluate(name, &run, &recorded, plan), run))
+        Ok((evaluate(name, &run, &recorded, commands), run))
     };
     let threads =
         if threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { threads }

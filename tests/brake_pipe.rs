@@ -25,7 +25,8 @@ fn run_yaml(yaml: &str) -> (System, Run) {
     let path = dir.path().join("model.yaml");
     std::fs::write(&path, yaml).unwrap();
     let (flat, sys) = consist::load_system(&path).unwrap_or_else(|e| panic!("{e}"));
-    let run = simulate(&sys, &flat.scenarios[0], &Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let run = simulate(&sys, &flat.scenarios[0].plan(&sys).unwrap(), &Options::default(), &mut |_| {})
+        .unwrap_or_else(|e| panic!("{e}"));
     (sys, run)
 }
 

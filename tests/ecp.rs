@@ -37,7 +37,7 @@ fn model(name: &str) -> std::path::PathBuf {
 fn single_car_follows_a_command_staircase() {
     let (flat, sys) = consist::load_system(&model("ecp_single_car.yaml")).unwrap();
     let sc = flat.scenarios.iter().find(|s| s.name == "default").unwrap().clone();
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     // (command time, TBC %) from the scenario; the target is TBC % of 64 psig.
     let steps: Vec<(f64, f64)> = sc.commands.iter().map(|c| (c.at_s, c.value)).collect();
@@ -73,7 +73,7 @@ fn emergency_gives_120_percent_of_full_service() {
     sc.commands.retain(|c| c.value >= 120.0);
     sc.commands[0].at_s = 1.0;
     sc.duration_s = 20.0;
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     let final_psig = pa_to_psig(*p.last().unwrap());
     assert!((final_psig - 76.8).abs() <= 2.0, "emergency cylinder pressure {final_psig:.2} psig, expected 76.8 +- 2");
@@ -119,7 +119,7 @@ connections:
     let path = &model.path;
     let (_flat, sys) = consist::load_system(&path).unwrap();
     let sc = Scenario::plain("hold", 60.0, 0.5);
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     for (name, p_expected) in
         [("aux.p", psig_to_pa(90.0)), ("em.p", psig_to_pa(90.0)), ("cylinder.p", psig_to_pa(30.0))]
     {
@@ -145,7 +145,7 @@ fn silent_end_of_train_device_brings_emergency_after_three_missed_beacons() {
     let silent_at = sc.commands[0].at_s;
     let (period, missed) = (1.0, 3.0);
     let detected_at = (silent_at / period).floor() * period + (missed + 0.5) * period;
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     for (k, &t) in run.times.iter().enumerate() {
         let psig = pa_to_psig(p[k]);
@@ -192,7 +192,7 @@ scenarios:
     let sc = flat.scenarios[0].clone();
     // The scenario runs (its targets resolve); then the same steps are replayed on the discrete
     // states directly, where the network's decision can be read.
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     assert_eq!(run.t_end, 3.0);
     let k_command = sys.discrete_index("heu.tbc_percent").unwrap();
     let k_critical = sys.discrete_index("network.critical_loss").unwrap();
@@ -222,7 +222,7 @@ fn trainline_latency_delays_the_application() {
     sc.duration_s = 4.0;
     sc.commands.retain(|c| c.at_s < 4.0);
     let command_at = sc.commands[0].at_s;
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     for (k, &t) in run.times.iter().enumerate() {
         if t < command_at + 0.5 - 1e-9 {
@@ -246,7 +246,7 @@ fn cut_out_car_does_not_brake() {
     sc.duration_s = 40.0;
     sc.commands.retain(|c| c.at_s < 40.0);
     assert!(sc.commands.iter().any(|c| c.value >= 100.0));
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let p = run.output(&sys, "car.brake_cylinder.p").unwrap();
     let aux = run.output(&sys, "car.auxiliary_reservoir.p").unwrap();
     assert!(
@@ -279,7 +279,7 @@ fn pipe_vent_applies_emergency_without_a_command() {
         value: 1.0,
         origin: flat.scenarios[0].commands[0].origin.clone(),
     }];
-    let run = simulate(&sys, &open, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &open.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let pipe = run.output(&sys, "brake_pipe.p").unwrap();
     let cyl = run.output(&sys, "car.brake_cylinder.p").unwrap();
     let k45 = pipe.iter().position(|p| pa_to_psig(*p) < 45.0).expect("the pipe never fell below 45 psig");
@@ -338,7 +338,7 @@ scenarios:
     );
     let path = &model.path;
     let (flat, sys) = consist::load_system(&path).unwrap();
-    let run = simulate(&sys, &flat.scenarios[0], &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &flat.scenarios[0].plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let last = |n: &str| pa_to_psig(*run.output(&sys, n).unwrap().last().unwrap());
     assert!((last("car[0].brake_cylinder.p") - 64.0).abs() <= 2.0);
     assert!((last("car[2].brake_cylinder.p") - 64.0).abs() <= 2.0);
@@ -364,7 +364,7 @@ fn repeated_application_rises_at_the_charging_orifice_rate() {
         .map(|&(t, v)| consist::model::Command { at_s: t, value: v, ..template.clone() })
         .collect();
     sc.duration_s = 46.0;
-    let run = simulate(&sys, &sc, &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let (t, bc, aux) = (
         &run.times,
         run.output(&sys, "car.brake_cylinder.p").unwrap(),

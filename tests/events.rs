@@ -37,7 +37,9 @@ connections:
     );
     let path = &model.path;
     let (_flat, sys) = consist::load_system(&path).unwrap();
-    let run = simulate(&sys, &Scenario::plain("charge", 30.0, 0.5), &Options::default(), &mut |_| {}).unwrap();
+    let run =
+        simulate(&sys, &Scenario::plain("charge", 30.0, 0.5).plan(&sys).unwrap(), &Options::default(), &mut |_| {})
+            .unwrap();
     let p = run.output(&sys, "aux.p").unwrap();
     let threshold = psig_to_pa(90.0); // recharge_threshold in library/ecp.yaml
     let last = *p.last().unwrap();

@@ -30,8 +30,20 @@ use serde_json::Value;
 
 /// Stopping distance (centre of mass, from t = 0 until it stops): within 0.5 m.
 const DISTANCE_TOL_M: f64 = 0.5;
-/// Peak coupler compression: within 1 % of the pinned value.
-const COMPRESSION_TOL_REL: f64 = 0.01;
+/// Peak coupler compression: within 2.5 % of the pinned value. The figure is not converged to
+/// better than that at the default tolerance: the ECP train's peak (at the locomotives) is, with
+/// the max norm and the RMS norm of the local error (issue 7),
+///
+/// | rtol    | max norm | RMS norm |
+/// |---------|----------|----------|
+/// | 1e-5    | 57.0 kN  | 57.7 kN  |
+/// | 5e-6    | 56.5     | 57.3     |
+/// | 2.5e-6  | 56.2     | 57.0     |
+/// | 1.25e-6 | 56.3     | 56.9     |
+///
+/// so about 1.5 % of numerical error at rtol = 1e-5 either way; the conventional train's peak
+/// moves by 0.3 % (128.0-128.2 kN).
+const COMPRESSION_TOL_REL: f64 = 0.025;
 /// Peak coupler tension, train-wide: within 5 % (loose, see `Train::peak_tension_kn`).
 const TENSION_TOL_REL: f64 = 0.05;
 /// Time to recharge every auxiliary reservoir to 89.5 psig after the release: within 0.5 s
@@ -255,8 +267,8 @@ fn unit(key: &str) -> &'static str {
 
 #[test]
 fn s4200_figures_match_the_baseline() {
-    let (flat, sys) = load(&repo("models/s4200_rack_50.yaml"));
-    let suite = consist::s4200::run_suite(&flat, &sys, 0, &|_, _| {}).unwrap_or_else(|e| panic!("suite: {e}"));
+    let (_, sys) = load(&repo("models/s4200_rack_50.yaml"));
+    let suite = consist::s4200::run_suite(&sys, 0, &|_, _| {}).unwrap_or_else(|e| panic!("suite: {e}"));
     let mut checks = Checks::default();
     let names: Vec<&str> = suite.results.iter().map(|(r, _)| r.name).collect();
     assert_eq!(names, S4200.iter().map(|t| t.0).collect::<Vec<_>>(), "the suite's tests");

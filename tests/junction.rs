@@ -3,7 +3,6 @@
 //! evaluation; the series flow must equal A3 through the A4 equivalent area A/sqrt(2), and the
 //! two orifice flows must balance.
 
-use consist::model::Scenario;
 use consist::physics::{orifice_flow_a3, series_area, ATMOSPHERE_PA};
 use consist::solver::{simulate, Options};
 
@@ -28,7 +27,7 @@ connections:
     .unwrap();
     let (_flat, sys) = consist::load_system(&path).unwrap();
     assert_eq!(sys.n_algebraic(), 1, "the junction pressure is the one algebraic unknown");
-    let run = simulate(&sys, &Scenario::plain("blow", 10.0, 1.0), &Options::default(), &mut |_| {}).unwrap();
+    let run = simulate(&sys, &consist::solver::Plan::plain(10.0, 1.0), &Options::default(), &mut |_| {}).unwrap();
     let p_tank = run.output(&sys, "tank.p").unwrap();
     let m1 = run.output(&sys, "first.flow").unwrap();
     let m2 = run.output(&sys, "second.flow").unwrap();

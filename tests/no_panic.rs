@@ -112,7 +112,9 @@ fn load_damaged(model: &str, damaged_library: Option<&str>, d: &Damage) -> Resul
             if let Some(mut sc) = flat.scenarios.first().cloned() {
                 sc.duration_s = sc.duration_s.min(2.0);
                 sc.commands.retain(|c| c.at_s <= sc.duration_s);
-                let _ = consist::solver::simulate(&sys, &sc, &Default::default(), &mut |_| {});
+                if let Ok(plan) = sc.plan(&sys) {
+                    let _ = consist::solver::simulate(&sys, &plan, &Default::default(), &mut |_| {});
+                }
             }
             Ok(())
         }

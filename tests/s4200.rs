@@ -18,9 +18,9 @@ fn fig(r: &TestResult, k: &str) -> f64 {
 
 #[test]
 fn s4200_figures_on_the_50_car_rack() {
-    let (flat, sys) = rack();
+    let (_, sys) = rack();
     assert_eq!(find_cars(&sys).len(), 50);
-    let results = run_suite(&flat, &sys, 0, &|_, _| {}).unwrap().results;
+    let results = run_suite(&sys, 0, &|_, _| {}).unwrap().results;
     let get = |n: &str| &results.iter().find(|(r, _)| r.name == n).unwrap().0;
 
     let fs = get("full_service");

@@ -1,8 +1,10 @@
 //! Scenarios: a timeline of commands (set a discrete state: energise a solenoid, set a brake
 //! command, open a vent) and stop conditions (a duration, or a predicate on an output).
 
-use super::library::Origin;
+use super::library::{suggest, Origin};
 use crate::error::Result;
+use crate::solver::{self, Plan, Recording};
+use crate::system::System;
 use crate::units::{parse_for, parse_quantity, Dim};
 use crate::yaml::Node;
 
@@ -151,5 +153,85 @@ mod tests {
         assert!(!glob_match("a*b*c", "axxcyyb"));
         assert!(glob_match("tank_a.p", "tank_a.p"));
         assert!(!glob_match("ab*ba", "aba"));
+    }
+}
+
+impl Scenario {
+    /// Binds the scenario to `sys`: command targets to discrete-state indices, the stop
+    /// condition to an output index, the `record:` patterns to output indices. Errors point at
+    /// the scenario's YAML line.
+    pub fn plan(&self, sys: &System) -> Result<Plan> {
+        let mut commands = self.bind_commands(sys)?;
+        // Stable: commands at one instant apply in the order written.
+        commands.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        Ok(Plan {
+            duration_s: self.duration_s,
+            sample_s: self.sample_s,
+            commands,
+            until: self.bind_until(sys)?,
+            recording: self.bind_recording(sys)?,
+        })
+    }
+
+    fn bind_commands(&self, sys: &System) -> Result<Vec<solver::Command>> {
+        let settable = || {
+            if sys.discrete_names.len() > 8 {
+                format!("{}, ...", sys.discrete_names[..8].join(", "))
+            } else {
+                sys.discrete_names.join(", ")
+            }
+        };
+        self.commands
+            .iter()
+            .map(|c| {
+                let index = sys.discrete_index(&c.target).ok_or_else(|| {
+                    c.origin.error(format!(
+                        "`{}` is not a settable state of this model{} (settable: {})",
+                        c.target,
+                        suggest(&c.target, sys.discrete_names.iter().map(String::as_str)),
+                        settable()
+                    ))
+                })?;
+                Ok(solver::Command { at_s: c.at_s, index, value: c.value })
+            })
+            .collect()
+    }
+
+    fn bind_until(&self, sys: &System) -> Result<Option<solver::Until>> {
+        let Some(u) = &self.until else { return Ok(None) };
+        let output = sys.output_index(&u.output).ok_or_else(|| {
+            u.origin.error(format!(
+                "`{}` is not an output of this model{}",
+                u.output,
+                suggest(&u.output, sys.output_names.iter().map(String::as_str))
+            ))
+        })?;
+        let compare = match u.compare {
+            Compare::Above => solver::Compare::Above,
+            Compare::Below => solver::Compare::Below,
+        };
+        Ok(Some(solver::Until { output, name: u.output.clone(), compare, value: u.value }))
+    }
+
+    fn bind_recording(&self, sys: &System) -> Result<Recording> {
+        let Some(patterns) = &self.record else { return Ok(Recording::All) };
+        let mut cols = Vec::new();
+        let mut taken = vec![false; sys.output_names.len()];
+        for (pattern, origin) in patterns {
+            let matched: Vec<usize> =
+                (0..sys.output_names.len()).filter(|&k| glob_match(pattern, &sys.output_names[k])).collect();
+            if matched.is_empty() {
+                return Err(origin.error(format!(
+                    "`{pattern}` matches no output of this model{}",
+                    suggest(pattern, sys.output_names.iter().map(String::as_str))
+                )));
+            }
+            for k in matched {
+                if !std::mem::replace(&mut taken[k], true) {
+                    cols.push(k);
+                }
+            }
+        }
+        Ok(Recording::Outputs(cols))
     }
 }

@@ -11,12 +11,49 @@ pub const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
 /// Leading local-error constant of TR-BDF2.
 const ERR_CONST: f64 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
-const NEWTON_MAX_ITER: usize = 7;
 
 pub struct Tolerances {
     pub rtol: f64,
     /// Absolute tolerance relative to each state's declared scale.
     pub atol: f64,
+    pub norm: ErrorNorm,
+}
+
+/// How weighted errors (error / (atol scale + rtol |x|)) are combined into one number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorNorm {
+    /// Root mean square, as CVODE, IDA and DASSL: the cost of a long train does not grow with
+    /// its length merely because more cars each contribute a small error (the figures are the
+    /// max norm's within their pinned tolerances; README "Solver").
+    Rms,
+    /// The largest weighted error.
+    Max,
+}
+
+/// The stage Newton iteration's settings.
+#[derive(Clone, Debug)]
+pub struct NewtonOptions {
+    pub max_iterations: usize,
+    /// Converged when the weighted increment is below this (the error tolerance is 1).
+    pub increment_tolerance: f64,
+    /// ... or when the increment times rate / (1 - rate), the distance left, is below this.
+    pub estimated_error_tolerance: f64,
+    /// A contraction rate above this refreshes the Jacobian once per stage.
+    pub refresh_above_rate: f64,
+    /// A contraction rate above this (after two iterations) fails the stage.
+    pub fail_above_rate: f64,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions {
+            max_iterations: 7,
+            increment_tolerance: 1e-3,
+            estimated_error_tolerance: 0.02,
+            refresh_above_rate: 0.5,
+            fail_above_rate: 0.9,
+        }
+    }
 }
 
 #[derive(Default, Debug, Clone, serde::Serialize)]
@@ -70,6 +107,7 @@ pub struct Stepper<'a> {
     jac_valid: bool,
     factored_h: f64,
     pub tol: Tolerances,
+    newton: NewtonOptions,
     pub stats: Stats,
     /// f at the start of the step, valid for (t, y) of the last accepted step.
     pub f_n: Vec<f64>,
@@ -79,7 +117,7 @@ pub struct Stepper<'a> {
 }
 
 impl<'a> Stepper<'a> {
-    pub fn new(sys: &'a System, tol: Tolerances) -> Result<Self, String> {
+    pub fn new(sys: &'a System, tol: Tolerances, newton: NewtonOptions) -> Result<Self, String> {
         let n = sys.n_unknowns();
         Ok(Stepper {
             sys,
@@ -90,6 +128,7 @@ impl<'a> Stepper<'a> {
             jac_valid: false,
             factored_h: f64::NAN,
             tol,
+            newton,
             stats: Stats::default(),
             f_n: vec![0.0; n],
             f_n_valid: false,
@@ -158,7 +197,7 @@ impl<'a> Stepper<'a> {
 
     /// Weighted max norm over all unknowns (Newton increments).
     pub fn norm(&self, v: &[f64]) -> f64 {
-        v.iter().zip(&self.weights).map(|(a, w)| (a * w).abs()).fold(0.0, f64::max)
+        self.norm_range(v, 0..v.len())
     }
 
     /// Weighted max norm over the states only (the local error: the algebraic unknowns follow
@@ -169,7 +208,11 @@ impl<'a> Stepper<'a> {
     }
 
     fn norm_range(&self, v: &[f64], r: std::ops::Range<usize>) -> f64 {
-        v[r.clone()].iter().zip(&self.weights[r]).map(|(a, w)| (a * w).abs()).fold(0.0, f64::max)
+        let weighted = v[r.clone()].iter().zip(&self.weights[r.clone()]).map(|(a, w)| (a * w).abs());
+        match self.tol.norm {
+            ErrorNorm::Max => weighted.fold(0.0, f64::max),
+            ErrorNorm::Rms => (weighted.map(|e| e * e).sum::<f64>() / r.len().max(1) as f64).sqrt(),
+        }
     }
 
     pub fn ensure_f_n(&mut self, t: f64, y: &[f64], d: &[f64]) -> Result<(), StepFailure> {
@@ -220,7 +263,8 @@ impl<'a> Stepper<'a> {
         let mut prev = f64::INFINITY;
         let mut refreshed = false;
         let mut it = 0;
-        while it < NEWTON_MAX_ITER {
+        let nw = self.newton.clone();
+        while it < nw.max_iterations {
             self.rhs(t, x, d, fx)?;
             self.w.mass_times(self.sys, x, &mut mx);
             // State rows: M (base - x) + D h f; algebraic rows: g (the matrix has -dg/dx there).
@@ -235,7 +279,7 @@ impl<'a> Stepper<'a> {
             let rate = dn / prev;
             // Slow contraction: the flow laws are strongly nonlinear near equilibrium (a pilot
             // chamber filling), so refresh the Jacobian at the current iterate once and go on.
-            if it > 0 && rate > 0.5 && !refreshed {
+            if it > 0 && rate > nw.refresh_above_rate && !refreshed {
                 let f0 = fx.to_vec();
                 self.sys.dae_jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
                 self.stats.jacobians += 1;
@@ -251,11 +295,12 @@ impl<'a> Stepper<'a> {
             for i in 0..n {
                 x[i] += r[i];
             }
-            if dn < 1e-3 || (it > 0 && dn * rate / (1.0 - rate.min(0.9)) < 0.02) {
+            let left = dn * rate / (1.0 - rate.min(nw.fail_above_rate));
+            if dn < nw.increment_tolerance || (it > 0 && left < nw.estimated_error_tolerance) {
                 self.rhs(t, x, d, fx)?;
                 return Ok(true);
             }
-            if it > 1 && rate > 0.9 {
+            if it > 1 && rate > nw.fail_above_rate {
                 return Ok(false);
             }
             prev = dn;

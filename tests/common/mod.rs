@@ -56,15 +56,16 @@ pub fn scenario(flat: &FlatModel, name: &str) -> Scenario {
 }
 
 pub fn simulate(sys: &System, sc: &Scenario) -> Run {
-    solver::simulate(sys, sc, &Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("simulate: {e}"))
+    let mut plan = sc.plan(sys).unwrap_or_else(|e| panic!("plan: {e}"));
+    plan.recording = solver::Recording::All;
+    solver::simulate(sys, &plan, &Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("simulate: {e}"))
 }
 
 /// Run a scenario recording only what its `record` list names (everything when it has none), as
 /// `consist run` and `consist compare` do: the figures then come from the same samples as theirs.
 pub fn simulate_recorded(sys: &System, sc: &Scenario) -> Run {
-    let record = solver::resolve_recording(sys, sc).unwrap_or_else(|e| panic!("record: {e}"));
-    solver::simulate(sys, sc, &Options { record, ..Options::default() }, &mut |_| {})
-        .unwrap_or_else(|e| panic!("simulate: {e}"))
+    let plan = sc.plan(sys).unwrap_or_else(|e| panic!("plan: {e}"));
+    solver::simulate(sys, &plan, &Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("simulate: {e}"))
 }
 
 /// Time of a scenario's last command, the release time `consist compare` gives the recharge figure.

@@ -1,0 +1,235 @@
+//! One accepted step at a time, diffsol-style: `Integrator::step` takes a step of TR-BDF2
+//! (retrying with smaller steps until one is accepted), clips it to land on the stop time, looks
+//! for zero crossings on its dense output, and says why it stopped. The caller's loop
+//! (`simulate`) records samples and handles the events.
+
+use super::events::{DenseStep, RootFinder};
+use super::trbdf2::{StepFailure, Stepper, Tolerances};
+use super::Options;
+use crate::error::{Error, Result};
+use crate::system::{EvalError, System};
+
+/// Why `Integrator::step` returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// An ordinary accepted step.
+    InternalStep,
+    /// A zero crossing: the integrator stands at the event, the discrete states not yet updated.
+    RootFound,
+    /// The step landed on the stop time.
+    TstopReached,
+}
+
+pub struct Integrator<'a> {
+    sys: &'a System,
+    opts: &'a Options,
+    pub stepper: Stepper<'a>,
+    pub t: f64,
+    /// The DAE unknowns x = (y, z).
+    pub x: Vec<f64>,
+    pub d: Vec<f64>,
+    h: f64,
+    t_stop: f64,
+    roots: RootFinder,
+    /// The last step, for dense output: its start, size, start state and stage state, and its
+    /// end state (x may stand inside it, at an event).
+    last_t0: f64,
+    last_h: f64,
+    last_x0: Vec<f64>,
+    last_xg: Vec<f64>,
+    last_x1: Vec<f64>,
+}
+
+pub(super) fn eval_error(t: f64, e: EvalError) -> Error {
+    match e {
+        EvalError::Algebraic(m) => Error::Solver { t, msg: m },
+        EvalError::NotFinite(s) => {
+            Error::Solver { t, msg: format!("the derivative of `{s}` is not finite (NaN or infinite)") }
+        }
+    }
+}
+
+fn step_error(t: f64, f: StepFailure) -> Error {
+    match f {
+        StepFailure::Eval(e) => eval_error(t, e),
+        StepFailure::Newton => Error::Solver { t, msg: "Newton iteration failed".into() },
+    }
+}
+
+/// Times closer than this are the same instant.
+pub fn same_instant(t: f64) -> f64 {
+    1e-12 * t.abs().max(1.0)
+}
+
+impl<'a> Integrator<'a> {
+    /// Starts at (t0, d0) from the system's initial states, with the algebraic unknowns solved
+    /// for them (the caller has applied the commands at t0 and iterated the discrete states).
+    pub fn new(sys: &'a System, opts: &'a Options, t0: f64, d0: Vec<f64>, h0: f64) -> Result<Integrator<'a>> {
+        let tol = Tolerances { rtol: opts.rtol, atol: opts.atol, norm: opts.norm };
+        let mut stepper = Stepper::new(sys, tol, opts.newton.clone()).map_err(|e| Error::Solver { t: t0, msg: e })?;
+        let mut d = d0;
+        super::events::iterate_discrete(sys, &mut stepper.ws, t0, &sys.y0, &mut d)
+            .map_err(|m| Error::Solver { t: t0, msg: m })?;
+        let x = sys.dae_unknowns(&stepper.ws, &sys.y0);
+        let mut roots = RootFinder::new(sys);
+        roots.reset(sys, &mut stepper.ws, t0, &x, &d).map_err(|e| eval_error(t0, e))?;
+        Ok(Integrator {
+            sys,
+            opts,
+            stepper,
+            t: t0,
+            last_x0: x.clone(),
+            last_xg: x.clone(),
+            last_x1: x.clone(),
+            x,
+            d,
+            h: h0,
+            t_stop: f64::INFINITY,
+            roots,
+            last_t0: t0,
+            last_h: 0.0,
+        })
+    }
+
+    /// The next step lands on `t` if it would pass it.
+    pub fn set_stop_time(&mut self, t: f64) {
+        self.t_stop = t;
+    }
+
+    /// The DAE unknowns at time `t` of the last step (dense output), into `out`.
+    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let theta = if self.last_h > 0.0 { ((t - self.last_t0) / self.last_h).clamp(0.0, 1.0) } else { 1.0 };
+        self.dense().at(theta, out);
+    }
+
+    fn dense(&self) -> DenseStep<'_> {
+        DenseStep { t0: self.last_t0, h: self.last_h, x0: &self.last_x0, xg: &self.last_xg, x1: &self.last_x1 }
+    }
+
+    /// The start of the last step.
+    pub fn last_step_start(&self) -> f64 {
+        self.last_t0
+    }
+
+    /// One accepted step (see the module documentation).
+    pub fn step(&mut self) -> Result<StopReason> {
+        let (h_used, clipped, step) = self.accepted_step()?;
+        let t0 = self.t;
+        self.last_t0 = t0;
+        self.last_h = h_used;
+        std::mem::swap(&mut self.last_x0, &mut self.x);
+        self.last_xg.copy_from_slice(&step.yg);
+        self.last_x1.copy_from_slice(&step.y1);
+        let root = {
+            let dense = DenseStep { t0, h: h_used, x0: &self.last_x0, xg: &self.last_xg, x1: &self.last_x1 };
+            self.roots
+                .locate(
+                    self.sys,
+                    &mut self.stepper.ws,
+                    &self.d,
+                    &dense,
+                    self.opts.event_time_tolerance,
+                    self.opts.event_merge_window,
+                )
+                .map_err(|e| eval_error(t0 + h_used, e))?
+        };
+        self.x.clone_from(&self.last_x1);
+        match root {
+            Some(theta) if theta < 1.0 => {
+                self.t = t0 + theta * h_used;
+                let mut x = std::mem::take(&mut self.x);
+                self.dense().at(theta, &mut x);
+                self.x = x;
+                self.stepper.f_n_valid = false;
+                Ok(StopReason::RootFound)
+            }
+            _ => {
+                self.t = if clipped { self.t_stop } else { t0 + h_used };
+                self.stepper.accepted(step.f1);
+                if root.is_some() {
+                    return Ok(StopReason::RootFound);
+                }
+                self.roots.advance();
+                Ok(if clipped { StopReason::TstopReached } else { StopReason::InternalStep })
+            }
+        }
+    }
+
+    /// Attempts steps from (t, x), shrinking h until one passes the error test; adapts h for
+    /// the next step. Returns the size used, whether it was clipped to the stop time, and the
+    /// step.
+    fn accepted_step(&mut self) -> Result<(f64, bool, super::trbdf2::Step)> {
+        let t = self.t;
+        loop {
+            let mut hh = self.h.min(self.opts.h_max);
+            let clipped = t + 1.05 * hh >= self.t_stop;
+            if clipped {
+                hh = self.t_stop - t;
+            }
+            match self.stepper.attempt(t, &self.x, &self.d, hh).map_err(|f| step_error(t, f))? {
+                Some(step) if step.err <= 1.0 => {
+                    let factor = if step.err == 0.0 { 4.0 } else { (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
+                    // Keep h when the change is small, so the LU can be reused.
+                    let newh = if (1.0..self.opts.keep_step_below).contains(&factor) { hh } else { hh * factor };
+                    if !clipped || newh < self.h {
+                        self.h = newh;
+                    }
+                    return Ok((hh, clipped, step));
+                }
+                Some(step) => {
+                    self.stepper.stats.rejected_error += 1;
+                    self.h = hh * (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
+                }
+                None => self.h = hh * 0.25,
+            }
+            if self.h < self.opts.h_min {
+                return Err(self.collapse_error());
+            }
+        }
+    }
+
+    /// The step size collapsed: name the three unknowns with the largest weighted errors.
+    fn collapse_error(&self) -> Error {
+        let (sys, st, x) = (self.sys, &self.stepper, &self.x);
+        let mut worst: Vec<(f64, usize)> = st
+            .last_error
+            .iter()
+            .enumerate()
+            .map(|(i, e)| ((e / (st.tol.atol * sys.unknown_scale(i) + st.tol.rtol * x[i].abs())).abs(), i))
+            .collect();
+        worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let names: Vec<String> = worst
+            .iter()
+            .take(3)
+            .map(|(e, i)| format!("`{}` = {:.6e} (error {:.2e})", sys.unknown_name(*i), x[*i], e))
+            .collect();
+        Error::Solver {
+            t: self.t,
+            msg: format!(
+                "step size collapsed below {:e} s; states that misbehaved: {}",
+                self.opts.h_min,
+                names.join(", ")
+            ),
+        }
+    }
+
+    /// At an event instant, after the caller has changed `d` from `d_before` (commands): the
+    /// event iteration, then, if the dynamics changed, a restart with a small step (a switch
+    /// starts a fast transient: a pilot chamber fills in about 15 ms).
+    pub fn handle_event(&mut self, d_before: &[f64]) -> Result<()> {
+        let (sys, t, n_y) = (self.sys, self.t, self.sys.n_states());
+        for (k, &z) in sys.dae_z.iter().enumerate() {
+            self.stepper.ws.z[z] = self.x[n_y + k];
+        }
+        super::events::iterate_discrete(sys, &mut self.stepper.ws, t, &self.x[..n_y], &mut self.d)
+            .map_err(|m| Error::Solver { t, msg: m })?;
+        self.stepper.stats.events += 1;
+        if self.d != d_before
+            && self.stepper.dynamics_changed(t, &mut self.x, d_before, &self.d).map_err(|f| step_error(t, f))?
+        {
+            self.stepper.restart();
+            self.h = self.h.min(self.opts.h_after_event);
+        }
+        self.roots.reset(sys, &mut self.stepper.ws, t, &self.x, &self.d).map_err(|e| eval_error(t, e))
+    }
+}

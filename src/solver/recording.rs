@@ -1,0 +1,142 @@
+//! Recording: the samples of a run, at t = 0, every `sample_s` (read from each step's dense
+//! output), and at the end; the stop condition is tested at each sample.
+
+use super::integrator::{eval_error, same_instant, Integrator};
+use super::plan::{Plan, Recording};
+use super::trbdf2::Stats;
+use crate::error::Result;
+use crate::system::System;
+
+/// Samples of a run: at t = 0, every `sample_s`, and at the end.
+pub struct Run {
+    pub times: Vec<f64>,
+    /// States at each sample (empty unless `Recording::All`).
+    pub states: Vec<Vec<f64>>,
+    /// Recorded outputs at each sample, in the order of `output_columns`.
+    pub outputs: Vec<Vec<f64>>,
+    /// The `System` output index of each recorded output column.
+    pub output_columns: Vec<usize>,
+    /// Discrete states (solenoid commands, controller modes, the brake command) at each sample.
+    pub discrete: Vec<Vec<f64>>,
+    pub stats: Stats,
+    pub t_end: f64,
+    pub stop_reason: String,
+    pub wall_time_s: f64,
+}
+
+impl Run {
+    /// The column of system output `k` in `outputs`, if it was recorded.
+    pub fn column(&self, k: usize) -> Option<usize> {
+        match self.output_columns.get(k) {
+            Some(&c) if c == k => Some(k), // everything recorded: the identity
+            _ => self.output_columns.iter().position(|&c| c == k),
+        }
+    }
+    pub fn output(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
+        let c = self.column(sys.output_index(name)?)?;
+        Some(self.outputs.iter().map(|o| o[c]).collect())
+    }
+    pub fn state(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
+        let k = sys.state_names.iter().position(|n| n == name)?;
+        Some(self.states.iter().map(|s| s[k]).collect())
+    }
+}
+
+pub struct Recorder<'a> {
+    sys: &'a System,
+    plan: &'a Plan,
+    everything: bool,
+    /// The components whose outputs are recorded or tested by `until`.
+    comps: Vec<usize>,
+    out: Vec<f64>,
+    xi: Vec<f64>,
+    next_sample: u64,
+    pub run: Run,
+}
+
+impl<'a> Recorder<'a> {
+    pub fn new(sys: &'a System, plan: &'a Plan) -> Result<Recorder<'a>> {
+        let (output_columns, everything) = match &plan.recording {
+            Recording::All => ((0..sys.output_names.len()).collect::<Vec<_>>(), true),
+            Recording::Outputs(cols) => {
+                if let Some(&bad) = cols.iter().find(|&&k| k >= sys.output_names.len()) {
+                    return Err(crate::error::Error::Usage(format!(
+                        "recording asks for output {bad}, the model has {}",
+                        sys.output_names.len()
+                    )));
+                }
+                (cols.clone(), false)
+            }
+        };
+        let mut wanted = output_columns.clone();
+        wanted.extend(plan.until.as_ref().map(|u| u.output));
+        Ok(Recorder {
+            sys,
+            plan,
+            everything,
+            comps: sys.output_components(&wanted),
+            out: vec![0.0; sys.output_names.len()],
+            xi: vec![0.0; sys.n_unknowns()],
+            next_sample: 0,
+            run: Run {
+                times: Vec::new(),
+                states: Vec::new(),
+                outputs: Vec::new(),
+                output_columns,
+                discrete: Vec::new(),
+                stats: Stats::default(),
+                t_end: 0.0,
+                stop_reason: "duration".into(),
+                wall_time_s: 0.0,
+            },
+        })
+    }
+
+    /// Records a sample at (t, x); true when the stop condition holds there. The outputs are
+    /// evaluated with the algebraic unknowns solved exactly for the sampled states, warm-started
+    /// from x's.
+    pub fn record(&mut self, integ: &mut Integrator, t: f64, x: &[f64]) -> Result<bool> {
+        let (sys, n_y) = (self.sys, self.sys.n_states());
+        let ws = &mut integ.stepper.ws;
+        for (k, &z) in sys.dae_z.iter().enumerate() {
+            ws.z[z] = x[n_y + k];
+        }
+        sys.outputs_of(ws, t, &x[..n_y], &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
+        let run = &mut self.run;
+        run.times.push(t);
+        if self.everything {
+            run.states.push(x[..n_y].to_vec());
+            run.outputs.push(self.out.clone());
+            run.discrete.push(integ.d.clone());
+        } else {
+            run.outputs.push(run.output_columns.iter().map(|&k| self.out[k]).collect());
+        }
+        self.next_sample += 1;
+        let hit = self.plan.until.as_ref().is_some_and(|u| u.holds(&self.out));
+        if hit {
+            run.stop_reason = format!("until: {}", self.plan.until.as_ref().map(|u| u.name.as_str()).unwrap_or(""));
+            run.t_end = t;
+        }
+        Ok(hit)
+    }
+
+    /// Records the samples that fall in the last step (up to the integrator's time). Returns
+    /// true when the stop condition held at one of them (recording stops there).
+    pub fn record_step(&mut self, integ: &mut Integrator, progress: &mut dyn FnMut(f64)) -> Result<bool> {
+        let (t_new, t_end) = (integ.t, self.plan.duration_s);
+        loop {
+            let ts = self.next_sample as f64 * self.plan.sample_s;
+            if ts > t_new + same_instant(t_new) || ts > t_end + same_instant(t_end) {
+                return Ok(false);
+            }
+            let mut xi = std::mem::take(&mut self.xi);
+            integ.interpolate(ts, &mut xi);
+            progress(ts);
+            let hit = self.record(integ, ts, &xi);
+            self.xi = xi;
+            if hit? {
+                return Ok(true);
+            }
+        }
+    }
+}
