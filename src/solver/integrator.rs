@@ -29,6 +29,12 @@ pub struct Integrator<'a> {
     pub x: Vec<f64>,
     pub d: Vec<f64>,
     h: f64,
+    /// A Newton failure caps the next steps below the size that failed; the cap relaxes by
+    /// `Options::newton_cap_growth` per accepted step. Without it the error estimate grows h
+    /// back to the failing size at once, and every other attempt fails (the relative
+    /// velocities of slack-coupled cars crossing zero make the gears' hysteresis switch inside
+    /// the step).
+    h_newton_cap: f64,
     t_stop: f64,
     roots: RootFinder,
     /// The last step, for dense output: its start, size, start state and stage state, and its
@@ -84,6 +90,7 @@ impl<'a> Integrator<'a> {
             x,
             d,
             h: h0,
+            h_newton_cap: f64::INFINITY,
             t_stop: f64::INFINITY,
             roots,
             last_t0: t0,
@@ -170,7 +177,11 @@ impl<'a> Integrator<'a> {
                 Some(step) if step.err <= 1.0 => {
                     let factor = if step.err == 0.0 { 4.0 } else { (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
                     // Keep h when the change is small, so the LU can be reused.
-                    let newh = if (1.0..self.opts.keep_step_below).contains(&factor) { hh } else { hh * factor };
+                    let mut newh = if (1.0..self.opts.keep_step_below).contains(&factor) { hh } else { hh * factor };
+                    if newh > self.h_newton_cap {
+                        newh = self.h_newton_cap.max(hh);
+                    }
+                    self.h_newton_cap *= self.opts.newton_cap_growth;
                     if !clipped || newh < self.h {
                         self.h = newh;
                     }
@@ -180,7 +191,10 @@ impl<'a> Integrator<'a> {
                     self.stepper.stats.rejected_error += 1;
                     self.h = hh * (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
                 }
-                None => self.h = hh * 0.25,
+                None => {
+                    self.h = hh * 0.25;
+                    self.h_newton_cap = hh * self.opts.newton_cap_after_failure;
+                }
             }
             if self.h < self.opts.h_min {
                 return Err(self.collapse_error());

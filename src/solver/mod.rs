@@ -41,6 +41,10 @@ pub struct Options {
     pub h_after_event: f64,
     /// A step-size increase below this factor keeps the step (and the LU) unchanged.
     pub keep_step_below: f64,
+    /// After a Newton failure at h, the next steps stay below this fraction of h ...
+    pub newton_cap_after_failure: f64,
+    /// ... a cap that grows by this factor per accepted step.
+    pub newton_cap_growth: f64,
     /// Zero crossings are located to this time resolution, s.
     pub event_time_tolerance: f64,
     /// Crossings within this time after the first one are handled at one event, s.
@@ -59,6 +63,8 @@ impl Default for Options {
             h_min: 1e-12,
             h_after_event: 1e-3,
             keep_step_below: 1.5,
+            newton_cap_after_failure: 0.5,
+            newton_cap_growth: 1.2,
             event_time_tolerance: 1e-4,
             event_merge_window: 2e-3,
             newton: NewtonOptions::default(),

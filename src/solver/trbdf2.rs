@@ -297,7 +297,12 @@ impl<'a> Stepper<'a> {
             }
             let left = dn * rate / (1.0 - rate.min(nw.fail_above_rate));
             if dn < nw.increment_tolerance || (it > 0 && left < nw.estimated_error_tolerance) {
-                self.rhs(t, x, d, fx)?;
+                // The derivative at the solution from the stage equation itself,
+                // f = (M x - mass_rhs) / (D h), to Newton's tolerance: no evaluation more.
+                self.w.mass_times(self.sys, x, &mut mx);
+                for i in 0..n {
+                    fx[i] = if i < n_y { (mx[i] - mass_rhs[i]) / (D * h) } else { 0.0 };
+                }
                 return Ok(true);
             }
             if it > 1 && rate > nw.fail_above_rate {
