@@ -26,6 +26,33 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// Solver settings a user may change (the rest are `solver::Options`' defaults).
+#[derive(clap::Args, Clone, Debug)]
+struct SolverArgs {
+    /// Relative tolerance of the local error (halve it to check that a figure has converged)
+    #[arg(long, default_value_t = 1e-5)]
+    rtol: f64,
+    /// How the unknowns' weighted errors are combined: `rms` or `max`
+    #[arg(long, default_value = "rms", value_parser = ["rms", "max"])]
+    norm: String,
+}
+
+impl SolverArgs {
+    fn options(&self) -> Result<solver::Options, Error> {
+        if !(self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err(Error::Usage(format!("--rtol must be between 0 and 1, got {}", self.rtol)));
+        }
+        let norm = if self.norm == "max" { solver::ErrorNorm::Max } else { solver::ErrorNorm::Rms };
+        Ok(solver::Options { rtol: self.rtol, norm, ..Default::default() })
+    }
+}
+
+impl Default for SolverArgs {
+    fn default() -> Self {
+        SolverArgs { rtol: 1e-5, norm: "rms".into() }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Simulate a model through a scenario; writes timeseries.csv, summary.json and plots.
@@ -38,6 +65,8 @@ enum Command {
         /// Output directory
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// Validate a model and print the flattened system without running it.
     Check {
@@ -56,6 +85,8 @@ enum Command {
         /// Output directory
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        #[command(flatten)]
+        solver: SolverArgs,
     },
     /// Run the AAR S-4200 rack tests; writes s4200.json and one plot per test; exits 1 on a failure.
     S4200 {
@@ -73,14 +104,24 @@ enum Command {
 pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Run { model, scenario, out }) => run(&model, scenario.as_deref(), &out),
+        Some(Command::Run { model, scenario, out, solver }) => {
+            solver.options().and_then(|o| run(&model, scenario.as_deref(), &out, &o))
+        }
         Some(Command::Check { model }) => check(&model),
         Some(Command::S4200 { model, out, threads }) => s4200(&model, &out, threads),
-        Some(Command::Compare { a, b, scenario, out }) => compare(&a, &b, scenario.as_deref(), &out),
+        Some(Command::Compare { a, b, scenario, out, solver }) => {
+            solver.options().and_then(|o| compare(&a, &b, scenario.as_deref(), &out, &o))
+        }
         None => {
             // SPEC section 5: the 75-car train, ECP against conventional, stopped by a full service.
             let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
-            compare(&models.join("train_75_ecp.yaml"), &models.join("train_75_conventional.yaml"), Some("stop"), Path::new("out"))
+            compare(
+                &models.join("train_75_ecp.yaml"),
+                &models.join("train_75_conventional.yaml"),
+                Some("stop"),
+                Path::new("out"),
+                &SolverArgs::default().options().expect("default solver options"),
+            )
         }
     };
     match result {
@@ -107,12 +148,22 @@ fn check(path: &Path) -> Result<(), Error> {
             }
         }
     }
-    out!("model `{}`: {} components, {} nets, {} connected sub-systems", sys.name, flat.instances.len(), sys.nets.len(), sys.n_components_graph);
+    out!(
+        "model `{}`: {} components, {} nets, {} connected sub-systems",
+        sys.name,
+        flat.instances.len(),
+        sys.nets.len(),
+        sys.n_components_graph
+    );
     out!("states: {}", sys.n_states());
     for (k, n) in sys.state_names.iter().enumerate() {
         out!("  y[{k}] {n}");
     }
-    out!("algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)", sys.n_algebraic(), sys.algebraic_blocks.len());
+    out!(
+        "algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)",
+        sys.n_algebraic(),
+        sys.algebraic_blocks.len()
+    );
     for (k, &net) in sys.z_net.iter().enumerate() {
         out!("  z[{k}] {}", sys.nets[net].name);
     }
@@ -121,7 +172,23 @@ fn check(path: &Path) -> Result<(), Error> {
         out!("  {n}");
     }
     out!("outputs: {}", sys.output_names.len());
-    out!("jacobian: {} x {}, {} non-zeros, {} colours", sys.n_states(), sys.n_states(), sys.jacobian_nonzeros(), sys.colours.len());
+    out!(
+        "jacobian: {} x {}, {} non-zeros, {} colours",
+        sys.n_states(),
+        sys.n_states(),
+        sys.jacobian_nonzeros(),
+        sys.colours.len()
+    );
+    let in_f = sys.algebraic_blocks.iter().filter(|b| b.solved_in_f).count();
+    out!(
+        "stepper: DAE of {} unknowns ({} states, {} algebraic), {} non-zeros, {} colours; {} blocks solved inside f",
+        sys.n_unknowns(),
+        sys.n_states(),
+        sys.dae_z.len(),
+        sys.dae_cols.iter().map(Vec::len).sum::<usize>(),
+        sys.dae_colours.len(),
+        in_f
+    );
     out!("scenarios: {}", flat.scenarios.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "));
     Ok(())
 }
@@ -145,13 +212,13 @@ fn pick_scenario(flat: &consist::model::FlatModel, name: Option<&str>) -> Result
     }
 }
 
-fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
+fn run(path: &Path, scenario: Option<&str>, out: &Path, opts: &solver::Options) -> Result<(), Error> {
     let (flat, sys) = consist::load_system(path)?;
     let sc = pick_scenario(&flat, scenario)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let bar = progress_bar(sc.duration_s);
     let plan = sc.plan(&sys)?;
-    let run = solver::simulate(&sys, &plan, &Default::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    let run = solver::simulate(&sys, &plan, opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
     output::write_timeseries(out, &sys, &run)?;
     output::write_summary(out, &sys, &run, &sc.name)?;
@@ -171,14 +238,20 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
 
 /// Simulate one model for `compare`, writing its own files under `dir`; its progress bar joins
 /// `bars`, so that the two models of a comparison can run side by side.
-fn simulate_into(path: &Path, scenario: Option<&str>, dir: &Path, bars: &indicatif::MultiProgress) -> Result<(consist::system::System, solver::Run, String), Error> {
+fn simulate_into(
+    path: &Path,
+    scenario: Option<&str>,
+    dir: &Path,
+    bars: &indicatif::MultiProgress,
+    opts: &solver::Options,
+) -> Result<(consist::system::System, solver::Run, String), Error> {
     let (flat, sys) = consist::load_system(path)?;
     let sc = pick_scenario(&flat, scenario)?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let bar = bars.add(progress_bar(sc.duration_s));
     bar.set_message(sys.name.clone());
     let plan = sc.plan(&sys)?;
-    let run = solver::simulate(&sys, &plan, &Default::default(), &mut |t| bar.set_position((t * 1000.0) as u64))?;
+    let run = solver::simulate(&sys, &plan, opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
     output::write_timeseries(dir, &sys, &run)?;
     output::write_summary(dir, &sys, &run, &sc.name)?;
@@ -193,7 +266,11 @@ fn last_command_s(path: &Path, scenario: Option<&str>) -> Option<f64> {
 }
 
 /// Train figures of both runs side by side, in the table, the JSON and two plots.
-fn compare_trains(out: &Path, a: (&consist::system::System, &solver::Run, Option<f64>), b: (&consist::system::System, &solver::Run, Option<f64>)) -> Result<Option<serde_json::Value>, Error> {
+fn compare_trains(
+    out: &Path,
+    a: (&consist::system::System, &solver::Run, Option<f64>),
+    b: (&consist::system::System, &solver::Run, Option<f64>),
+) -> Result<Option<serde_json::Value>, Error> {
     let (Some(fa), Some(fb)) = (consist::train::figures(a.0, a.1, a.2), consist::train::figures(b.0, b.1, b.2)) else {
         return Ok(None);
     };
@@ -210,19 +287,38 @@ fn compare_trains(out: &Path, a: (&consist::system::System, &solver::Run, Option
     ] {
         out!("{:<48} {:>16} {:>16}", label, show(&ja[key]), show(&jb[key]));
     }
-    let series = vec![(format!("{} centre of mass", a.0.name), fa.com_v.clone()), (format!("{} centre of mass", b.0.name), a.1.times.iter().map(|&t| interp(t, &b.1.times, &fb.com_v)).collect())];
-    output::plot(&out.join("compare_train_velocity.svg"), &format!("{} vs {}: train velocity", a.0.name, b.0.name), "velocity [m/s]", &a.1.times, &series)?;
+    let series = vec![
+        (format!("{} centre of mass", a.0.name), fa.com_v.clone()),
+        (format!("{} centre of mass", b.0.name), a.1.times.iter().map(|&t| interp(t, &b.1.times, &fb.com_v)).collect()),
+    ];
+    output::plot(
+        &out.join("compare_train_velocity.svg"),
+        &format!("{} vs {}: train velocity", a.0.name, b.0.name),
+        "velocity [m/s]",
+        &a.1.times,
+        &series,
+    )?;
     let n = fa.coupler_extremes_n.len().min(fb.coupler_extremes_n.len());
     if n > 0 {
         let x: Vec<f64> = (0..n).map(|k| k as f64).collect();
-        let pick = |f: &consist::train::TrainFigures, tension: bool| -> Vec<f64> { f.coupler_extremes_n[..n].iter().map(|e| if tension { e.0 } else { e.1 } / 1000.0).collect() };
+        let pick = |f: &consist::train::TrainFigures, tension: bool| -> Vec<f64> {
+            f.coupler_extremes_n[..n].iter().map(|e| if tension { e.0 } else { e.1 } / 1000.0).collect()
+        };
         let series = vec![
             (format!("{} compression", a.0.name), pick(&fa, false)),
             (format!("{} compression", b.0.name), pick(&fb, false)),
             (format!("{} tension", a.0.name), pick(&fa, true)),
             (format!("{} tension", b.0.name), pick(&fb, true)),
         ];
-        output::plot_xy(&out.join("compare_coupler_forces.svg"), "largest coupler forces along the train", "coupler (from the front)", "force [kN]", &x, &series, &[])?;
+        output::plot_xy(
+            &out.join("compare_coupler_forces.svg"),
+            "largest coupler forces along the train",
+            "coupler (from the front)",
+            "force [kN]",
+            &x,
+            &series,
+            &[],
+        )?;
     }
     Ok(Some(serde_json::json!({"a": ja, "b": jb})))
 }
@@ -236,18 +332,21 @@ fn interp(t: f64, ts: &[f64], vs: &[f64]) -> f64 {
     }
 }
 
-fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(), Error> {
+fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path, opts: &solver::Options) -> Result<(), Error> {
     // The two runs are independent: each on its own thread (models are loaded inside the thread).
     let bars = indicatif::MultiProgress::new();
     let (ra_, rb_) = std::thread::scope(|s| {
-        let ta = s.spawn(|| simulate_into(a, scenario, &out.join("a"), &bars));
-        let tb = s.spawn(|| simulate_into(b, scenario, &out.join("b"), &bars));
+        let ta = s.spawn(|| simulate_into(a, scenario, &out.join("a"), &bars, opts));
+        let tb = s.spawn(|| simulate_into(b, scenario, &out.join("b"), &bars, opts));
         (ta.join().expect("model A's run panicked"), tb.join().expect("model B's run panicked"))
     });
     let ((sa, ra, sca), (sb, rb, scb)) = (ra_?, rb_?);
     // Outputs both models have, final values side by side.
-    let recorded = |sys: &consist::system::System, run: &solver::Run, n: &str| sys.output_index(n).and_then(|k| run.column(k)).is_some();
-    let common: Vec<&String> = sa.output_names.iter().filter(|n| recorded(&sa, &ra, n) && recorded(&sb, &rb, n)).collect();
+    let recorded = |sys: &consist::system::System, run: &solver::Run, n: &str| {
+        sys.output_index(n).and_then(|k| run.column(k)).is_some()
+    };
+    let common: Vec<&String> =
+        sa.output_names.iter().filter(|n| recorded(&sa, &ra, n) && recorded(&sb, &rb, n)).collect();
     let mut rows = Vec::new();
     out!("{:<48} {:>16} {:>16}", "output (final value)", sa.name, sb.name);
     for n in &common {
@@ -274,7 +373,13 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path) -> Result<(),
         series.push((format!("{}: {n}", sb.name), ra.times.iter().map(|&t| interp(t, &rb.times, &vb)).collect()));
     }
     if !series.is_empty() {
-        output::plot(&out.join("compare_pressures.svg"), &format!("{} vs {}", sa.name, sb.name), "pressure [psig]", &ra.times, &series)?;
+        output::plot(
+            &out.join("compare_pressures.svg"),
+            &format!("{} vs {}", sa.name, sb.name),
+            "pressure [psig]",
+            &ra.times,
+            &series,
+        )?;
     }
     out!("wrote {}/compare.json, {0}/compare_*.svg, {0}/a/, {0}/b/", out.display());
     Ok(())
@@ -314,6 +419,8 @@ fn progress_bar(duration_s: f64) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let bar = indicatif::ProgressBar::new((duration_s * 1000.0) as u64);
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {msg} simulated {pos}/{len} ms, {elapsed} wall").unwrap());
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {msg} simulated {pos}/{len} ms, {elapsed} wall").unwrap(),
+    );
     bar
 }

@@ -60,6 +60,9 @@ pub fn summary_json(sys: &System, run: &Run, scenario: &str) -> serde_json::Valu
         "n_states": sys.n_states(),
         "n_algebraic": sys.n_algebraic(),
         "jacobian_nonzeros": sys.jacobian_nonzeros(),
+        "dae_unknowns": sys.n_unknowns(),
+        "dae_jacobian_nonzeros": sys.dae_cols.iter().map(Vec::len).sum::<usize>(),
+        "solver_settings": run.settings,
         "solver": run.stats,
         "final_outputs": finals,
     })

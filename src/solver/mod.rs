@@ -126,6 +126,7 @@ pub fn simulate(sys: &System, plan: &Plan, opts: &Options, progress: &mut dyn Fn
     run.stats = integ.stepper.stats.clone();
     run.stats.phase_evaluations = integ.stepper.ws.phase_evaluations;
     run.stats.block_evaluations = integ.stepper.ws.block_evaluations;
+    run.settings = recording::Settings { rtol: opts.rtol, atol: opts.atol, norm: format!("{:?}", opts.norm) };
     run.wall_time_s = wall.elapsed().as_secs_f64();
     Ok(run)
 }

@@ -19,6 +19,8 @@ pub struct Run {
     /// Discrete states (solenoid commands, controller modes, the brake command) at each sample.
     pub discrete: Vec<Vec<f64>>,
     pub stats: Stats,
+    /// The tolerances the run was made with.
+    pub settings: Settings,
     pub t_end: f64,
     pub stop_reason: String,
     pub wall_time_s: f64,
@@ -40,6 +42,14 @@ impl Run {
         let k = sys.state_names.iter().position(|n| n == name)?;
         Some(self.states.iter().map(|s| s[k]).collect())
     }
+}
+
+/// The settings that decide a run's accuracy, written to its summary.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Settings {
+    pub rtol: f64,
+    pub atol: f64,
+    pub norm: String,
 }
 
 pub struct Recorder<'a> {
@@ -85,6 +95,7 @@ impl<'a> Recorder<'a> {
                 output_columns,
                 discrete: Vec::new(),
                 stats: Stats::default(),
+                settings: Settings::default(),
                 t_end: 0.0,
                 stop_reason: "duration".into(),
                 wall_time_s: 0.0,
