@@ -714,6 +714,30 @@ impl System {
         Ok(())
     }
 
+    /// Outputs of the components `comps` at the DAE unknowns x = (y, z) as given (a sample of
+    /// the dense output), the blocks solved inside f solved for them; the other entries of `out`
+    /// are left as they are.
+    pub fn outputs_at(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        d: &[f64],
+        out: &mut [f64],
+        comps: &[usize],
+    ) -> Result<(), EvalError> {
+        self.evaluate_at(ws, t, x, d, None)?;
+        let y = &x[..self.n_states()];
+        let mut dy = std::mem::take(&mut ws.dydt_scratch);
+        let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
+        for &c in comps {
+            let (off, n) = (self.output_offset[c], self.n_outputs[c]);
+            self.comps[c].eval_outputs(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut out[off..off + n]);
+        }
+        ws.dydt_scratch = dy;
+        Ok(())
+    }
+
     /// Potentials and flows of every net at (t, y, d) in the workspace.
     fn evaluate_potentials(&self, ws: &mut Workspace, t: f64, y: &[f64], d: &[f64]) -> Result<(), EvalError> {
         self.evaluate(ws, t, y, d, None)

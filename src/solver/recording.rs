@@ -104,15 +104,11 @@ impl<'a> Recorder<'a> {
     }
 
     /// Records a sample at (t, x); true when the stop condition holds there. The outputs are
-    /// evaluated with the algebraic unknowns solved exactly for the sampled states, warm-started
-    /// from x's.
+    /// evaluated at the dense output's unknowns, as accurate as its states.
     pub fn record(&mut self, integ: &mut Integrator, t: f64, x: &[f64]) -> Result<bool> {
         let (sys, n_y) = (self.sys, self.sys.n_states());
         let ws = &mut integ.stepper.ws;
-        for (k, &z) in sys.dae_z.iter().enumerate() {
-            ws.z[z] = x[n_y + k];
-        }
-        sys.outputs_of(ws, t, &x[..n_y], &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
+        sys.outputs_at(ws, t, x, &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
         let run = &mut self.run;
         run.times.push(t);
         if self.everything {
