@@ -6,9 +6,11 @@
 //! the algebraic rows (not scaled by c, so that partial pivoting sees rows of their own size).
 
 use crate::system::System;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, LuSymbolicParams, NumericLu, SymbolicLu};
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMat, Triplet};
+use faer::{Conj, Par};
 
 pub struct NewtonMatrix {
     mat: SparseColMat<usize, f64>,
@@ -16,8 +18,13 @@ pub struct NewtonMatrix {
     mass_vals: Vec<f64>,
     /// Whether each stored entry is on an algebraic row.
     algebraic: Vec<bool>,
+    /// The symbolic factorisation (fill-reducing ordering), computed once; the numeric
+    /// factors and the scratch memory are reused by every factorisation and solve.
     symbolic: SymbolicLu<usize>,
-    lu: Option<Lu<usize, f64>>,
+    numeric: NumericLu<usize, f64>,
+    factored: bool,
+    factor_scratch: MemBuffer,
+    solve_scratch: MemBuffer,
 }
 
 impl NewtonMatrix {
@@ -45,8 +52,28 @@ impl NewtonMatrix {
         for &(r, c, v) in &sys.mass {
             mass_vals[pos[&(r, c)]] += v;
         }
-        let symbolic = SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?;
-        Ok(NewtonMatrix { mat, mass_vals, algebraic, symbolic, lu: None })
+        // Simplicial (left-looking, partial pivoting): on the 50-car rack and the 75-car train
+        // the supernodal factorisation took about twice as long (few, small supernodes).
+        let params = LuSymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        let symbolic = factorize_symbolic_lu(mat.symbolic(), params).map_err(|e| format!("{e:?}"))?;
+        let factor_scratch =
+            MemBuffer::try_new(symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()))
+                .map_err(|e| format!("{e:?}"))?;
+        let solve_scratch =
+            MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)).map_err(|e| format!("{e:?}"))?;
+        Ok(NewtonMatrix {
+            mat,
+            mass_vals,
+            algebraic,
+            symbolic,
+            numeric: NumericLu::new(),
+            factored: false,
+            factor_scratch,
+            solve_scratch,
+        })
     }
 
     /// Factorise W = M - c J (state rows) and -J (algebraic rows), J given per column in the
@@ -65,17 +92,30 @@ impl NewtonMatrix {
         if self.mat.val().iter().any(|v| !v.is_finite()) {
             return Err("the Jacobian has a non-finite entry".into());
         }
-        let lu = Lu::try_new_with_symbolic(self.symbolic.clone(), self.mat.as_ref())
+        self.factored = false;
+        self.symbolic
+            .factorize_numeric_lu(
+                &mut self.numeric,
+                self.mat.as_ref(),
+                Par::Seq,
+                MemStack::new(&mut self.factor_scratch),
+                Default::default(),
+            )
             .map_err(|e| format!("LU factorisation failed: {e:?}"))?;
-        self.lu = Some(lu);
+        self.factored = true;
         Ok(())
     }
 
     /// Solve W x = b in place.
-    pub fn solve(&self, b: &mut [f64]) {
+    pub fn solve(&mut self, b: &mut [f64]) {
+        assert!(self.factored, "factor before solve");
         let n = b.len();
-        let lu = self.lu.as_ref().expect("factor before solve");
-        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(b, n, 1));
+        LuRef::new_unchecked(&self.symbolic, &self.numeric).solve_in_place_with_conj(
+            Conj::No,
+            faer::MatMut::from_column_major_slice_mut(b, n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.solve_scratch),
+        );
     }
 
     /// out = M x on the state rows (the algebraic rows of M are zero).
