@@ -1,0 +1,40 @@
+//! Stage 1: build every instance's component, exactly once, and number the ports.
+//!
+//! A component's ports are numbered globally in instance order (`port_base[ci] + local`), which
+//! is the index space of the union-find in [`super::nets`]. A parameter the component refuses
+//! (a negative volume) is reported at the instance's YAML location.
+
+use crate::components::{Component, PortSpec};
+use crate::error::Result;
+use crate::model::FlatModel;
+
+/// The built components and their global port numbering.
+pub(super) struct Parts {
+    /// One component per instance, in instance order.
+    pub comps: Vec<Box<dyn Component>>,
+    /// Global index of each component's first port.
+    pub port_base: Vec<usize>,
+    pub n_ports: usize,
+}
+
+impl Parts {
+    /// The spec of port `p` of component `ci`.
+    pub fn port(&self, ci: usize, p: usize) -> &PortSpec {
+        &self.comps[ci].ports()[p]
+    }
+}
+
+pub(super) fn components(model: &FlatModel) -> Result<Parts> {
+    let mut comps: Vec<Box<dyn Component>> = Vec::with_capacity(model.instances.len());
+    for inst in &model.instances {
+        let c = (inst.kind.build)(&inst.params).map_err(|e| inst.origin.error(format!("`{}`: {e}", inst.name)))?;
+        comps.push(c);
+    }
+    let mut port_base = Vec::with_capacity(comps.len());
+    let mut n_ports = 0;
+    for c in &comps {
+        port_base.push(n_ports);
+        n_ports += c.ports().len();
+    }
+    Ok(Parts { comps, port_base, n_ports })
+}
