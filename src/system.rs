@@ -665,7 +665,7 @@ impl System {
         } else {
             // Small beside the unknown's tolerance scale, not its value: a coupler node 1 km
             // down the track must not be probed across a draft gear's kink.
-            (self.z_scale[j - n_y] * 1e-7).max(v.abs() * 4.0 * f64::EPSILON.sqrt() * 1e-4)
+            (self.z_scale[self.dae_z[j - n_y]] * 1e-7).max(v.abs() * 4.0 * f64::EPSILON.sqrt() * 1e-4)
         }
     }
 
@@ -704,30 +704,6 @@ impl System {
         comps: &[usize],
     ) -> Result<(), EvalError> {
         self.evaluate_potentials(ws, t, y, d)?;
-        let mut dy = std::mem::take(&mut ws.dydt_scratch);
-        let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
-        for &c in comps {
-            let (off, n) = (self.output_offset[c], self.n_outputs[c]);
-            self.comps[c].eval_outputs(&mut Io { ctx: &mut ctx, lay: &self.layouts[c] }, &mut out[off..off + n]);
-        }
-        ws.dydt_scratch = dy;
-        Ok(())
-    }
-
-    /// Outputs of the components `comps` at the DAE unknowns x = (y, z) as given (a sample of
-    /// the dense output), the blocks solved inside f solved for them; the other entries of `out`
-    /// are left as they are.
-    pub fn outputs_at(
-        &self,
-        ws: &mut Workspace,
-        t: f64,
-        x: &[f64],
-        d: &[f64],
-        out: &mut [f64],
-        comps: &[usize],
-    ) -> Result<(), EvalError> {
-        self.evaluate_at(ws, t, x, d, None)?;
-        let y = &x[..self.n_states()];
         let mut dy = std::mem::take(&mut ws.dydt_scratch);
         let mut ctx = Ctx { t, y, d, pot: &mut ws.pot, net_flow: &mut ws.net_flow, res: &mut ws.res, dydt: &mut dy };
         for &c in comps {

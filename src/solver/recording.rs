@@ -104,11 +104,16 @@ impl<'a> Recorder<'a> {
     }
 
     /// Records a sample at (t, x); true when the stop condition holds there. The outputs are
-    /// evaluated at the dense output's unknowns, as accurate as its states.
+    /// evaluated with the algebraic unknowns solved exactly for the sampled states (warm-started
+    /// from the dense output's), so that every recorded sample satisfies the algebraic equations
+    /// (tests/valve_piston.rs holds eq. 25 at every sample to 1e-9 of the stroke).
     pub fn record(&mut self, integ: &mut Integrator, t: f64, x: &[f64]) -> Result<bool> {
         let (sys, n_y) = (self.sys, self.sys.n_states());
         let ws = &mut integ.stepper.ws;
-        sys.outputs_at(ws, t, x, &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
+        for (k, &z) in sys.dae_z.iter().enumerate() {
+            ws.z[z] = x[n_y + k];
+        }
+        sys.outputs_of(ws, t, &x[..n_y], &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
         let run = &mut self.run;
         run.times.push(t);
         if self.everything {
