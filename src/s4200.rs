@@ -128,8 +128,11 @@ fn worst_holds(s: &Series, cars: &[CarOutputs], t0: f64, t1: f64, margin: impl F
         .fold(0.0, f64::max)
 }
 
-/// The five test scenarios: (name, duration, commands (t, TBC %)).
-pub fn test_plans() -> Vec<(&'static str, f64, Vec<(f64, f64)>)> {
+/// A test scenario: name, duration (s), and its commands (t, TBC %).
+pub type TestPlan = (&'static str, f64, Vec<(f64, f64)>);
+
+/// The five test scenarios.
+pub fn test_plans() -> Vec<TestPlan> {
     let mut graduated = vec![(1.0, 15.0), (6.0, 10.0)];
     let mut t = 6.0;
     for k in 2..=10 {
@@ -355,7 +358,7 @@ pub fn run_suite(sys: &System, threads: usize, progress: &(dyn Fn(&str, f64) + S
         cars.iter().flat_map(|c| [c.cylinder, c.auxiliary].into_iter().chain(c.emergency)).collect();
     let opts = solver::Options::default();
     let plans = test_plans();
-    let run_one = |(name, duration, commands): &(&'static str, f64, Vec<(f64, f64)>)| -> Result<(TestResult, Run)> {
+    let run_one = |(name, duration, commands): &TestPlan| -> Result<(TestResult, Run)> {
         let plan = solver::Plan {
             duration_s: *duration,
             sample_s: SAMPLE_S,
@@ -374,8 +377,8 @@ pub fn run_suite(sys: &System, threads: usize, progress: &(dyn Fn(&str, f64) + S
     let mut order: Vec<usize> = (0..plans.len()).collect();
     order.sort_by(|&a, &b| plans[b].1.total_cmp(&plans[a].1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<(TestResult, Run)>>>> =
-        plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    type Slot = std::sync::Mutex<Option<Result<(TestResult, Run)>>>;
+    let slots: Vec<Slot> = plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| loop {
@@ -437,7 +440,7 @@ pub fn write_report(dir: &Path, sys: &System, suite: &Suite) -> Result<()> {
             .times
             .iter()
             .map(|&t| {
-                let tbc = plan.iter().filter(|(tc, _)| *tc <= t).last().map(|p| p.1).unwrap_or(0.0);
+                let tbc = plan.iter().rev().find(|(tc, _)| *tc <= t).map(|p| p.1).unwrap_or(0.0);
                 if tbc >= 120.0 {
                     EMERGENCY_PSIG
                 } else {

@@ -65,7 +65,7 @@ fn reference_friction_factor(re: f64) -> f64 {
 }
 
 /// 1. A plugged pipe at uniform pressure stays there; a plugged pipe that exchanges air with a
-/// reservoir through a tap conserves the total air mass.
+///    reservoir through a tap conserves the total air mass.
 #[test]
 fn closed_pipe_is_at_rest_and_conserves_mass() {
     let n_el = 40;

@@ -117,7 +117,7 @@ connections:
 "#,
     );
     let path = &model.path;
-    let (_flat, sys) = consist::load_system(&path).unwrap();
+    let (_flat, sys) = consist::load_system(path).unwrap();
     let sc = Scenario::plain("hold", 60.0, 0.5);
     let run = simulate(&sys, &sc.plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     for (name, p_expected) in
@@ -284,8 +284,8 @@ fn pipe_vent_applies_emergency_without_a_command() {
     let cyl = run.output(&sys, "car.brake_cylinder.p").unwrap();
     let k45 = pipe.iter().position(|p| pa_to_psig(*p) < 45.0).expect("the pipe never fell below 45 psig");
     let t45 = run.times[k45];
-    for k in 0..k45.saturating_sub(1) {
-        assert!(pa_to_psig(cyl[k]) < 0.05, "t = {}: applied before the pipe reached 45 psig", run.times[k]);
+    for (p, t) in cyl.iter().zip(&run.times).take(k45.saturating_sub(1)) {
+        assert!(pa_to_psig(*p) < 0.05, "t = {t}: applied before the pipe reached 45 psig");
     }
     let final_psig = pa_to_psig(*cyl.last().unwrap());
     println!("pipe below 45 psig at {t45:.2} s, cylinder ends at {final_psig:.2} psig");
@@ -337,7 +337,7 @@ scenarios:
 "#,
     );
     let path = &model.path;
-    let (flat, sys) = consist::load_system(&path).unwrap();
+    let (flat, sys) = consist::load_system(path).unwrap();
     let run = simulate(&sys, &flat.scenarios[0].plan(&sys).unwrap(), &Options::default(), &mut |_| {}).unwrap();
     let last = |n: &str| pa_to_psig(*run.output(&sys, n).unwrap().last().unwrap());
     assert!((last("car[0].brake_cylinder.p") - 64.0).abs() <= 2.0);

@@ -36,7 +36,7 @@ connections:
 "#,
     );
     let path = &model.path;
-    let (_flat, sys) = consist::load_system(&path).unwrap();
+    let (_flat, sys) = consist::load_system(path).unwrap();
     let run =
         simulate(&sys, &Scenario::plain("charge", 30.0, 0.5).plan(&sys).unwrap(), &Options::default(), &mut |_| {})
             .unwrap();

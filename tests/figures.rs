@@ -103,7 +103,9 @@ const CONVENTIONAL: Train = Train {
 /// test's pass flag: (test, pass, [(figure, value)]). The figures are the suite's own, rounded to
 /// 0.001. `held_s`, `second_window_s` and `steps` come from the test plans, not the solver; they
 /// are pinned all the same, so that every figure the suite reports is.
-const S4200: &[(&str, bool, &[(&str, f64)])] = &[
+/// A pinned S-4200 test: (test, pass, [(figure, value)]).
+type PinnedTest = (&'static str, bool, &'static [(&'static str, f64)]);
+const S4200: &[PinnedTest] = &[
     ("full_service", true, &[("buildup_s", 3.66), ("hold_error_psi", 0.22), ("held_s", 20.0), ("release_s", 6.969)]),
     (
         "minimum_service",

@@ -142,14 +142,14 @@ impl Params {
     }
     pub fn positive(&self, name: &str) -> Result<f64, String> {
         let v = self.get(name);
-        if !(v > 0.0) || !v.is_finite() {
+        if v.is_nan() || v <= 0.0 || !v.is_finite() {
             return Err(format!("parameter `{name}` must be positive, got {v}"));
         }
         Ok(v)
     }
     pub fn non_negative(&self, name: &str) -> Result<f64, String> {
         let v = self.get(name);
-        if !(v >= 0.0) || !v.is_finite() {
+        if v.is_nan() || v < 0.0 || !v.is_finite() {
             return Err(format!("parameter `{name}` must be zero or positive, got {v}"));
         }
         Ok(v)

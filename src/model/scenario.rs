@@ -65,14 +65,14 @@ pub fn parse_scenarios(node: &Node) -> Result<Vec<Scenario>> {
         s.only_keys(&["doc", "duration", "sample", "until", "events", "record"])?;
         let dn = s.require("duration")?;
         let duration_s = parse_for(&dn.scalar_text()?, Dim::TIME).map_err(|e| dn.error(e))?;
-        if !(duration_s > 0.0) {
+        if duration_s.is_nan() || duration_s <= 0.0 {
             return Err(dn.error("duration must be positive"));
         }
         let sample_s = match s.get("sample") {
             Some(n) => parse_for(&n.scalar_text()?, Dim::TIME).map_err(|e| n.error(e))?,
             None => (duration_s / 500.0).min(0.1),
         };
-        if !(sample_s > 0.0) {
+        if sample_s.is_nan() || sample_s <= 0.0 {
             return Err(s.require("sample")?.error("sample must be positive"));
         }
         let until = match s.get("until") {
@@ -139,21 +139,6 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
         }
     }
     true
-}
-
-#[cfg(test)]
-mod tests {
-    use super::glob_match;
-    #[test]
-    fn globs() {
-        assert!(glob_match("car[*].brake_cylinder.p", "car[12].brake_cylinder.p"));
-        assert!(!glob_match("car[*].brake_cylinder.p", "car[12].auxiliary_reservoir.p"));
-        assert!(glob_match("*", "x"));
-        assert!(glob_match("a*b*c", "axxbyyc"));
-        assert!(!glob_match("a*b*c", "axxcyyb"));
-        assert!(glob_match("tank_a.p", "tank_a.p"));
-        assert!(!glob_match("ab*ba", "aba"));
-    }
 }
 
 impl Scenario {
@@ -233,5 +218,20 @@ impl Scenario {
             }
         }
         Ok(Recording::Outputs(cols))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::glob_match;
+    #[test]
+    fn globs() {
+        assert!(glob_match("car[*].brake_cylinder.p", "car[12].brake_cylinder.p"));
+        assert!(!glob_match("car[*].brake_cylinder.p", "car[12].auxiliary_reservoir.p"));
+        assert!(glob_match("*", "x"));
+        assert!(glob_match("a*b*c", "axxbyyc"));
+        assert!(!glob_match("a*b*c", "axxcyyb"));
+        assert!(glob_match("tank_a.p", "tank_a.p"));
+        assert!(!glob_match("ab*ba", "aba"));
     }
 }

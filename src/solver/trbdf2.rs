@@ -190,8 +190,8 @@ impl<'a> Stepper<'a> {
     }
 
     fn set_weights(&mut self, x: &[f64]) {
-        for i in 0..x.len() {
-            self.weights[i] = 1.0 / (self.tol.atol * self.sys.unknown_scale(i) + self.tol.rtol * x[i].abs());
+        for (i, (w, xi)) in self.weights.iter_mut().zip(x).enumerate() {
+            *w = 1.0 / (self.tol.atol * self.sys.unknown_scale(i) + self.tol.rtol * xi.abs());
         }
     }
 

@@ -15,6 +15,7 @@
 //! - Fail-safe: a CCD that has seen no new end-of-train beacon for `missed_beacons` periods
 //!   reports `beacon_lost`; when the network broadcasts `critical_loss` (a quorum of cars agree),
 //!   it applies emergency (see `failsafe.rs`).
+//!
 //! Decisions happen at zero crossings of the threshold functions (continuous-time logic), or,
 //! with `sampling_period` > 0, only at sample instants, as a microprocessor polls.
 

@@ -82,7 +82,7 @@ pub const ECP_NETWORK: Kind = Kind {
         if n == 0 {
             return Err("parameter `cars` must be at least 1".into());
         }
-        if !(quorum >= 1.0) {
+        if quorum.is_nan() || quorum < 1.0 {
             return Err(format!("parameter `quorum` must be at least 1, got {quorum}"));
         }
         let mut ports: Vec<PortSpec> = (0..n).map(|i| PortSpec::new(format!("loss[{i}]"), PortKind::Signal, PortRole::Sense)).collect();
