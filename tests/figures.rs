@@ -30,20 +30,17 @@ use serde_json::Value;
 
 /// Stopping distance (centre of mass, from t = 0 until it stops): within 0.5 m.
 const DISTANCE_TOL_M: f64 = 0.5;
-/// Peak coupler compression: within 2.5 % of the pinned value. The figure is not converged to
-/// better than that at the default tolerance: the ECP train's peak (at the locomotives) is, with
-/// the max norm and the RMS norm of the local error (issue 7),
+/// Peak coupler compression: within 1.5 % of the pinned value. The ECP train's peak (at the
+/// locomotives) moves by that much with the solver's settings: 56.98 kN when pinned (max norm,
+/// rtol 1e-5), and with the RMS norm (issue 7; README "Solver accuracy")
 ///
-/// | rtol    | max norm | RMS norm |
-/// |---------|----------|----------|
-/// | 1e-5    | 57.0 kN  | 57.7 kN  |
-/// | 5e-6    | 56.5     | 57.3     |
-/// | 2.5e-6  | 56.2     | 57.0     |
-/// | 1.25e-6 | 56.3     | 56.9     |
+/// | rtol    | 1e-5 | 5e-6 | 2.5e-6 | 1.25e-6 | 6.25e-7 |
+/// |---------|------|------|--------|---------|---------|
+/// | ECP     | 57.1 | 57.3 | 56.9   | 57.1    | 56.9    |
+/// | conv.   | 128.2| 128.2| 128.1  | 128.1   | 128.1   |
 ///
-/// so about 1.5 % of numerical error at rtol = 1e-5 either way; the conventional train's peak
-/// moves by 0.3 % (128.0-128.2 kN).
-const COMPRESSION_TOL_REL: f64 = 0.025;
+/// (the RMS norm before the Newton step cap gave 57.7 kN at 1e-5).
+const COMPRESSION_TOL_REL: f64 = 0.015;
 /// Peak coupler tension, train-wide: within 5 % (loose, see `Train::peak_tension_kn`).
 const TENSION_TOL_REL: f64 = 0.05;
 /// Time to recharge every auxiliary reservoir to 89.5 psig after the release: within 0.5 s
