@@ -143,50 +143,50 @@ fn check(path: &Path) -> Result<(), Error> {
                 return Err(u.origin.error(format!(
                     "`{}` is not an output of this model{}",
                     u.output,
-                    consist::model::library::suggest(&u.output, sys.output_names.iter().map(String::as_str))
+                    consist::model::library::suggest(&u.output, sys.outputs().names().iter().map(String::as_str))
                 )));
             }
         }
     }
     out!(
         "model `{}`: {} components, {} nets, {} connected sub-systems",
-        sys.name,
+        sys.name(),
         flat.instances.len(),
-        sys.nets.len(),
-        sys.n_components_graph
+        sys.nets().len(),
+        sys.nets().n_subsystems()
     );
     out!("states: {}", sys.n_states());
-    for (k, n) in sys.state_names.iter().enumerate() {
+    for (k, n) in sys.states().names().iter().enumerate() {
         out!("  y[{k}] {n}");
     }
     out!(
         "algebraic unknowns: {} (in {} blocks solved by Newton-Raphson)",
         sys.n_algebraic(),
-        sys.algebraic_blocks.len()
+        sys.algebraic().blocks().len()
     );
-    for (k, &net) in sys.z_net.iter().enumerate() {
-        out!("  z[{k}] {}", sys.nets[net].name);
+    for (k, &net) in sys.algebraic().nets().iter().enumerate() {
+        out!("  z[{k}] {}", sys.nets().name(net));
     }
-    out!("discrete states: {}", sys.discrete_names.len());
-    for n in &sys.discrete_names {
+    out!("discrete states: {}", sys.discrete().len());
+    for n in sys.discrete().names() {
         out!("  {n}");
     }
-    out!("outputs: {}", sys.output_names.len());
+    out!("outputs: {}", sys.outputs().len());
     out!(
         "jacobian: {} x {}, {} non-zeros, {} colours",
         sys.n_states(),
         sys.n_states(),
         sys.jacobian_nonzeros(),
-        sys.colours.len()
+        sys.patterns().ode_colours().len()
     );
-    let in_f = sys.algebraic_blocks.iter().filter(|b| b.solved_in_f).count();
+    let in_f = sys.algebraic().blocks_in_f().len();
     out!(
         "stepper: DAE of {} unknowns ({} states, {} algebraic), {} non-zeros, {} colours; {} blocks solved inside f",
         sys.n_unknowns(),
         sys.n_states(),
-        sys.dae_z.len(),
-        sys.dae_cols.iter().map(Vec::len).sum::<usize>(),
-        sys.dae_colours.len(),
+        sys.algebraic().dae_z().len(),
+        sys.patterns().dae_nonzeros(),
+        sys.patterns().dae_colours().len(),
         in_f
     );
     out!("scenarios: {}", flat.scenarios.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "));
@@ -225,7 +225,7 @@ fn run(path: &Path, scenario: Option<&str>, out: &Path, opts: &solver::Options) 
     output::plot_pressures(out, &sys, &run)?;
     out!(
         "{}: scenario `{}` to t = {:.3} s in {} steps, {:.3} s wall ({:.0}x real time); wrote {}",
-        sys.name,
+        sys.name(),
         sc.name,
         run.t_end,
         run.stats.steps,
@@ -249,7 +249,7 @@ fn simulate_into(
     let sc = pick_scenario(&flat, scenario)?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let bar = bars.add(progress_bar(sc.duration_s));
-    bar.set_message(sys.name.clone());
+    bar.set_message(sys.name().to_string());
     let plan = sc.plan(&sys)?;
     let run = solver::simulate(&sys, &plan, opts, &mut |t| bar.set_position((t * 1000.0) as u64))?;
     bar.finish_and_clear();
@@ -275,7 +275,7 @@ fn compare_trains(
         return Ok(None);
     };
     let (ja, jb) = (fa.json(), fb.json());
-    out!("\n{:<48} {:>16} {:>16}", "train", a.0.name, b.0.name);
+    out!("\n{:<48} {:>16} {:>16}", "train", a.0.name(), b.0.name());
     let show = |v: &serde_json::Value| v.as_f64().map(|x| format!("{x:.1}")).unwrap_or_else(|| "-".into());
     for (key, label) in [
         ("stopping_distance_m", "stopping distance, centre of mass [m]"),
@@ -288,12 +288,12 @@ fn compare_trains(
         out!("{:<48} {:>16} {:>16}", label, show(&ja[key]), show(&jb[key]));
     }
     let series = vec![
-        (format!("{} centre of mass", a.0.name), fa.com_v.clone()),
-        (format!("{} centre of mass", b.0.name), a.1.times.iter().map(|&t| interp(t, &b.1.times, &fb.com_v)).collect()),
+        (format!("{} centre of mass", a.0.name()), fa.com_v.clone()),
+        (format!("{} centre of mass", b.0.name()), a.1.times.iter().map(|&t| interp(t, &b.1.times, &fb.com_v)).collect()),
     ];
     output::plot(
         &out.join("compare_train_velocity.svg"),
-        &format!("{} vs {}: train velocity", a.0.name, b.0.name),
+        &format!("{} vs {}: train velocity", a.0.name(), b.0.name()),
         "velocity [m/s]",
         &a.1.times,
         &series,
@@ -305,10 +305,10 @@ fn compare_trains(
             f.coupler_extremes_n[..n].iter().map(|e| if tension { e.0 } else { e.1 } / 1000.0).collect()
         };
         let series = vec![
-            (format!("{} compression", a.0.name), pick(&fa, false)),
-            (format!("{} compression", b.0.name), pick(&fb, false)),
-            (format!("{} tension", a.0.name), pick(&fa, true)),
-            (format!("{} tension", b.0.name), pick(&fb, true)),
+            (format!("{} compression", a.0.name()), pick(&fa, false)),
+            (format!("{} compression", b.0.name()), pick(&fb, false)),
+            (format!("{} tension", a.0.name()), pick(&fa, true)),
+            (format!("{} tension", b.0.name()), pick(&fb, true)),
         ];
         output::plot_xy(
             &out.join("compare_coupler_forces.svg"),
@@ -346,9 +346,9 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path, opts: &solver
         sys.output_index(n).and_then(|k| run.column(k)).is_some()
     };
     let common: Vec<&String> =
-        sa.output_names.iter().filter(|n| recorded(&sa, &ra, n) && recorded(&sb, &rb, n)).collect();
+        sa.outputs().names().iter().filter(|n| recorded(&sa, &ra, n) && recorded(&sb, &rb, n)).collect();
     let mut rows = Vec::new();
-    out!("{:<48} {:>16} {:>16}", "output (final value)", sa.name, sb.name);
+    out!("{:<48} {:>16} {:>16}", "output (final value)", sa.name(), sb.name());
     for n in &common {
         let va = ra.output(&sa, n).and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
         let vb = rb.output(&sb, n).and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
@@ -357,8 +357,8 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path, opts: &solver
     }
     let train = compare_trains(out, (&sa, &ra, last_command_s(a, scenario)), (&sb, &rb, last_command_s(b, scenario)))?;
     let doc = serde_json::json!({
-        "a": {"model": sa.name, "scenario": sca, "summary": output::summary_json(&sa, &ra, &sca)},
-        "b": {"model": sb.name, "scenario": scb, "summary": output::summary_json(&sb, &rb, &scb)},
+        "a": {"model": sa.name(), "scenario": sca, "summary": output::summary_json(&sa, &ra, &sca)},
+        "b": {"model": sb.name(), "scenario": scb, "summary": output::summary_json(&sb, &rb, &scb)},
         "final_outputs": rows,
         "train": train,
     });
@@ -366,16 +366,16 @@ fn compare(a: &Path, b: &Path, scenario: Option<&str>, out: &Path, opts: &solver
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).map_err(|e| Error::io(&path, e))?;
     // Pressures both models have, B resampled on A's times.
     let mut series = Vec::new();
-    for n in common.iter().filter(|n| sa.output_units[sa.output_index(n).unwrap()] == "Pa").take(4) {
+    for n in common.iter().filter(|n| sa.outputs().unit(sa.output_index(n).unwrap()) == "Pa").take(4) {
         let (Some(va), Some(vb)) = (ra.output(&sa, n), rb.output(&sb, n)) else { continue };
         let vb: Vec<f64> = vb.into_iter().map(consist::units::pa_to_psig).collect();
-        series.push((format!("{}: {n}", sa.name), va.into_iter().map(consist::units::pa_to_psig).collect()));
-        series.push((format!("{}: {n}", sb.name), ra.times.iter().map(|&t| interp(t, &rb.times, &vb)).collect()));
+        series.push((format!("{}: {n}", sa.name()), va.into_iter().map(consist::units::pa_to_psig).collect()));
+        series.push((format!("{}: {n}", sb.name()), ra.times.iter().map(|&t| interp(t, &rb.times, &vb)).collect()));
     }
     if !series.is_empty() {
         output::plot(
             &out.join("compare_pressures.svg"),
-            &format!("{} vs {}", sa.name, sb.name),
+            &format!("{} vs {}", sa.name(), sb.name()),
             "pressure [psig]",
             &ra.times,
             &series,

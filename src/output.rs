@@ -15,11 +15,11 @@ pub fn write_timeseries(dir: &Path, sys: &System, run: &Run) -> Result<()> {
     let mut header = vec!["t".to_string()];
     let with_states = !run.states.is_empty();
     if with_states {
-        header.extend(sys.state_names.iter().cloned());
+        header.extend(sys.states().names().iter().cloned());
     }
-    header.extend(run.output_columns.iter().map(|&k| sys.output_names[k].clone()));
+    header.extend(run.output_columns.iter().map(|&k| sys.outputs().name(k).to_string()));
     if with_states {
-        header.extend(sys.discrete_names.iter().cloned());
+        header.extend(sys.discrete().names().iter().cloned());
     }
     let io = |e: std::io::Error| Error::io(&path, e);
     writeln!(w, "{}", header.join(",")).map_err(io)?;
@@ -47,10 +47,10 @@ pub fn summary_json(sys: &System, run: &Run, scenario: &str) -> serde_json::Valu
         .output_columns
         .iter()
         .zip(&last)
-        .map(|(&k, v)| (sys.output_names[k].clone(), serde_json::json!(v)))
+        .map(|(&k, v)| (sys.outputs().name(k).to_string(), serde_json::json!(v)))
         .collect();
     serde_json::json!({
-        "model": sys.name,
+        "model": sys.name(),
         "scenario": scenario,
         "t_end_s": run.t_end,
         "stop_reason": run.stop_reason,
@@ -61,7 +61,7 @@ pub fn summary_json(sys: &System, run: &Run, scenario: &str) -> serde_json::Valu
         "n_algebraic": sys.n_algebraic(),
         "jacobian_nonzeros": sys.jacobian_nonzeros(),
         "dae_unknowns": sys.n_unknowns(),
-        "dae_jacobian_nonzeros": sys.dae_cols.iter().map(Vec::len).sum::<usize>(),
+        "dae_jacobian_nonzeros": sys.patterns().dae_nonzeros(),
         "solver_settings": run.settings,
         "solver": run.stats,
         "final_outputs": finals,
@@ -168,14 +168,17 @@ pub fn plot_pressures(dir: &Path, sys: &System, run: &Run) -> Result<()> {
     let series_of = |cols: &[usize], scale: &dyn Fn(f64) -> f64| -> Vec<(String, Vec<f64>)> {
         cols.iter()
             .map(|&c| {
-                (sys.output_names[run.output_columns[c]].clone(), run.outputs.iter().map(|o| scale(o[c])).collect())
+                (
+                    sys.outputs().name(run.output_columns[c]).to_string(),
+                    run.outputs.iter().map(|o| scale(o[c])).collect(),
+                )
             })
             .collect()
     };
     let pressures = {
         // The first 12, as before: a car's own pressures stay together.
         let all: Vec<usize> = (0..run.output_columns.len())
-            .filter(|&c| sys.output_units[run.output_columns[c]] == "Pa")
+            .filter(|&c| sys.outputs().unit(run.output_columns[c]) == "Pa")
             .take(12)
             .collect();
         series_of(&all, &crate::units::pa_to_psig)
@@ -183,27 +186,28 @@ pub fn plot_pressures(dir: &Path, sys: &System, run: &Run) -> Result<()> {
     if !pressures.is_empty() {
         plot(
             &dir.join("pressures.svg"),
-            &format!("{}: pressures", sys.name),
+            &format!("{}: pressures", sys.name()),
             "pressure [psig]",
             &run.times,
             &pressures,
         )?;
     }
-    let velocities = series_of(&pick(&|k| sys.output_names[k].ends_with(".v") && sys.output_units[k] == "m/s"), &|v| v);
+    let velocities =
+        series_of(&pick(&|k| sys.outputs().name(k).ends_with(".v") && sys.outputs().unit(k) == "m/s"), &|v| v);
     if !velocities.is_empty() {
         plot(
             &dir.join("velocities.svg"),
-            &format!("{}: velocities", sys.name),
+            &format!("{}: velocities", sys.name()),
             "velocity [m/s]",
             &run.times,
             &velocities,
         )?;
     }
-    let forces = series_of(&pick(&|k| sys.output_names[k].ends_with("front_gear.force")), &|f| f / 1000.0);
+    let forces = series_of(&pick(&|k| sys.outputs().name(k).ends_with("front_gear.force")), &|f| f / 1000.0);
     if !forces.is_empty() {
         plot(
             &dir.join("coupler_forces.svg"),
-            &format!("{}: coupler forces (tension > 0)", sys.name),
+            &format!("{}: coupler forces (tension > 0)", sys.name()),
             "force [kN]",
             &run.times,
             &forces,

@@ -32,7 +32,8 @@ pub struct CarOutputs {
 
 /// The cars of a model: every instance with a `brake_cylinder.p` output, in model order.
 pub fn find_cars(sys: &System) -> Vec<CarOutputs> {
-    sys.output_names
+    sys.outputs()
+        .names()
         .iter()
         .enumerate()
         .filter_map(|(k, n)| {
@@ -317,16 +318,16 @@ fn evaluate(name: &'static str, run: &Run, cars: &[CarOutputs], plan: &[(f64, f6
 
 /// The head-end unit's command state.
 fn heu_command(sys: &System) -> Result<String> {
-    let v: Vec<&String> = sys.discrete_names.iter().filter(|n| n.ends_with(".tbc_percent")).collect();
+    let v: Vec<&String> = sys.discrete().names().iter().filter(|n| n.ends_with(".tbc_percent")).collect();
     match v.as_slice() {
         [one] => Ok((*one).clone()),
         [] => Err(Error::Usage(format!(
             "model `{}` has no head-end unit (kind `head_end_unit`): S-4200 tests need one",
-            sys.name
+            sys.name()
         ))),
         _ => Err(Error::Usage(format!(
             "model `{}` has {} head-end units; S-4200 tests need exactly one",
-            sys.name,
+            sys.name(),
             v.len()
         ))),
     }
@@ -348,7 +349,7 @@ pub fn run_suite(sys: &System, threads: usize, progress: &(dyn Fn(&str, f64) + S
     if cars.is_empty() {
         return Err(Error::Usage(format!(
             "model `{}` has no car with a `brake_cylinder` and an `auxiliary_reservoir`",
-            sys.name
+            sys.name()
         )));
     }
     let target = heu_command(sys)?;
@@ -414,7 +415,7 @@ pub fn write_report(dir: &Path, sys: &System, suite: &Suite) -> Result<()> {
         })
         .collect();
     let busy: f64 = results.iter().map(|(r, _)| r.wall_time_s).sum();
-    let doc = json!({"model": sys.name, "wall_time_s": suite.wall_time_s, "threads": suite.threads, "tests_wall_time_sum_s": busy, "tests": tests});
+    let doc = json!({"model": sys.name(), "wall_time_s": suite.wall_time_s, "threads": suite.threads, "tests_wall_time_sum_s": busy, "tests": tests});
     let path = dir.join("s4200.json");
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).map_err(|e| Error::io(&path, e))?;
     for (r, run) in results {
@@ -455,7 +456,7 @@ pub fn write_report(dir: &Path, sys: &System, suite: &Suite) -> Result<()> {
         ];
         crate::output::plot_with_references(
             &dir.join(format!("s4200_{}.svg", r.name)),
-            &format!("S-4200 {}: {}", r.name, sys.name),
+            &format!("S-4200 {}: {}", r.name, sys.name()),
             "pressure [psig]",
             &run.times,
             &series,

@@ -37,7 +37,7 @@ fn column(sys: &System, run: &Run, name: &str) -> Option<Vec<f64>> {
 /// Figures of a train run, or None if the model has no car bodies recorded. `release_s` is the
 /// time of the release command (for the recharge time).
 pub fn figures(sys: &System, run: &Run, release_s: Option<f64>) -> Option<TrainFigures> {
-    let vehicles: Vec<&str> = sys.output_names.iter().filter_map(|n| n.strip_suffix(".body.s")).collect();
+    let vehicles: Vec<&str> = sys.outputs().names().iter().filter_map(|n| n.strip_suffix(".body.s")).collect();
     let mut bodies = Vec::new();
     for v in &vehicles {
         let (Some(s), Some(vel), Some(m)) = (
@@ -58,7 +58,8 @@ pub fn figures(sys: &System, run: &Run, release_s: Option<f64>) -> Option<TrainF
     let com_v: Vec<f64> = (0..n).map(|i| bodies.iter().map(|b| b.1[i] * b.2).sum::<f64>() / mass).collect();
     let stop = (1..n).find(|&i| com_v[i] < STOPPED_M_PER_S && com_v[0] > STOPPED_M_PER_S);
     let mut couplers: Vec<(usize, String)> = sys
-        .output_names
+        .outputs()
+        .names()
         .iter()
         .filter_map(|n| n.strip_suffix(".front_gear.force").map(|c| c.to_string()))
         .filter_map(|c| run.column(sys.output_index(&format!("{c}.front_gear.force"))?).map(|k| (k, c)))
@@ -69,7 +70,8 @@ pub fn figures(sys: &System, run: &Run, release_s: Option<f64>) -> Option<TrainF
         .map(|(k, _)| run.outputs.iter().fold((0.0f64, 0.0f64), |(hi, lo), o| (hi.max(o[*k]), lo.min(o[*k]))))
         .collect();
     let aux: Vec<Vec<f64>> = sys
-        .output_names
+        .outputs()
+        .names()
         .iter()
         .filter(|n| n.ends_with("auxiliary_reservoir.p"))
         .filter_map(|n| column(sys, run, n))

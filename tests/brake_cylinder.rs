@@ -123,10 +123,10 @@ fn stroke_and_force_at_held_pressures() {
 fn mass_to_pressure_inversion_round_trips() {
     let m = held_model();
     let (_, sys) = load(&m.path);
-    let k = sys.state_names.iter().position(|n| n == "cyl.m").unwrap();
+    let k = sys.states().names().iter().position(|n| n == "cyl.m").unwrap();
     let (ip, iu) = (sys.output_index("cyl.p").unwrap(), sys.output_index("cyl.stroke").unwrap());
     let mut ws = sys.workspace();
-    let mut out = vec![0.0; sys.output_names.len()];
+    let mut out = vec![0.0; sys.outputs().len()];
     let m_min = 0.2 * PA * V_0 / (RG * THETA);
     let m_max = psig(150.0) * (V_0 + V_SWEPT) / (RG * THETA);
     let mut last_p = 0.0;
@@ -134,9 +134,9 @@ fn mass_to_pressure_inversion_round_trips() {
     let n = 4000;
     for i in 0..=n {
         let mi = m_min * (m_max / m_min).powf(i as f64 / n as f64);
-        let mut y = sys.y0.clone();
+        let mut y = sys.states().initial().to_vec();
         y[k] = mi;
-        sys.outputs(&mut ws, 0.0, &y, &sys.d0, &mut out).unwrap();
+        sys.eval_outputs(&mut ws, 0.0, &y, sys.discrete().initial(), &mut out).unwrap();
         let (p, u) = (out[ip], out[iu]);
         assert!(p > last_p, "pressure not increasing with mass at m = {mi}");
         last_p = p;
@@ -169,11 +169,11 @@ connections:
         let m = temp_model("p0.yaml", &yaml);
         let (_, sys) = load(&m.path);
         let mut ws = sys.workspace();
-        let mut out = vec![0.0; sys.output_names.len()];
-        sys.outputs(&mut ws, 0.0, &sys.y0, &sys.d0, &mut out).unwrap();
+        let mut out = vec![0.0; sys.outputs().len()];
+        sys.eval_outputs(&mut ws, 0.0, sys.states().initial(), sys.discrete().initial(), &mut out).unwrap();
         let p = out[sys.output_index("cyl.p").unwrap()];
         assert!((p - psig(g)).abs() < 1e-9 * psig(g), "{g} psig: {p}");
-        let m0 = sys.y0[0];
+        let m0 = sys.states().initial()[0];
         let me = psig(g) * (V_0 + S_P * stroke_eq19(psig(g))) / (RG * THETA);
         assert!((m0 - me).abs() < 1e-12 * me);
     }

@@ -34,7 +34,7 @@ fn run_yaml(yaml: &str) -> (System, Run) {
 fn nodal_pressures(sys: &System, run: &Run, nodes: usize, k: usize) -> Vec<f64> {
     (0..nodes)
         .map(|i| {
-            let j = sys.state_names.iter().position(|n| *n == format!("pipe.p[{i}]")).expect("state pipe.p[i]");
+            let j = sys.states().names().iter().position(|n| *n == format!("pipe.p[{i}]")).expect("state pipe.p[i]");
             run.states[k][j]
         })
         .collect()
@@ -119,7 +119,7 @@ scenarios:
 "#
     ));
     let dx = length / n_el as f64;
-    let tank = sys.state_names.iter().position(|n| n == "tank.m").unwrap();
+    let tank = sys.states().names().iter().position(|n| n == "tank.m").unwrap();
     let total = |k: usize| {
         let p = nodal_pressures(&sys, &run, n_el + 1, k);
         let integral: f64 = dx * (p.iter().sum::<f64>() - 0.5 * (p[0] + p[n_el]));
@@ -321,26 +321,26 @@ connections:
     let (_flat, sys) = consist::load_system(&path).unwrap_or_else(|e| panic!("{e}"));
     let n = sys.n_states();
     // A state in motion: a pressure slope and a flux varying from laminar to turbulent.
-    let mut y = sys.y0.clone();
+    let mut y = sys.states().initial().to_vec();
     for i in 0..=n_el {
         let s = i as f64 / n_el as f64;
-        y[sys.state_names.iter().position(|x| *x == format!("pipe.p[{i}]")).unwrap()] =
+        y[sys.states().names().iter().position(|x| *x == format!("pipe.p[{i}]")).unwrap()] =
             psig_to_pa(85.0) - 3e4 * s + 500.0 * (7.0 * s).sin();
-        y[sys.state_names.iter().position(|x| *x == format!("pipe.q[{i}]")).unwrap()] = 1e3 + 2e6 * s * s;
+        y[sys.states().names().iter().position(|x| *x == format!("pipe.q[{i}]")).unwrap()] = 1e3 + 2e6 * s * s;
     }
     let mut ws = sys.workspace();
-    let d = sys.d0.clone();
+    let d = sys.discrete().initial().to_vec();
     let mut f0 = vec![0.0; n];
     sys.rhs(&mut ws, 0.0, &y, &d, &mut f0).unwrap();
     let mut missing = Vec::new();
     for j in 0..n {
         let mut yp = y.clone();
-        yp[j] += 1e-6 * y[j].abs().max(sys.y_scale[j]);
+        yp[j] += 1e-6 * y[j].abs().max(sys.states().scale(j));
         let mut f1 = vec![0.0; n];
         sys.rhs(&mut ws, 0.0, &yp, &d, &mut f1).unwrap();
         for r in 0..n {
-            if f1[r] != f0[r] && !sys.jac_cols[j].contains(&r) {
-                missing.push(format!("d f[{}] / d {}", sys.state_names[r], sys.state_names[j]));
+            if f1[r] != f0[r] && !sys.patterns().ode_columns()[j].contains(&r) {
+                missing.push(format!("d f[{}] / d {}", sys.states().name(r), sys.states().name(j)));
             }
         }
     }

@@ -280,7 +280,7 @@ fn handle_positions_snap_onto_the_quadrant() {
     let (_m, flat, sys) =
         lumped("", "", &format!("  default:\n    duration: \"12 s\"\n    sample: \"0.5 s\"\n    events:\n{events}"));
     let run = simulate(&sys, &scenario(&flat, "default"));
-    let di = sys.discrete_names.iter().position(|n| n == "brake_valve.handle.position").unwrap();
+    let di = sys.discrete().names().iter().position(|n| n == "brake_valve.handle.position").unwrap();
     let target = series(&run, &sys, "brake_valve.handle.target");
     for (k, (x, want)) in cases.iter().enumerate() {
         // the sample half a second after the command, before the next one

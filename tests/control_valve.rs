@@ -24,7 +24,7 @@ fn at(run: &Run, t: f64) -> usize {
 }
 
 fn state(run: &Run, sys: &System, name: &str, i: usize) -> f64 {
-    let k = sys.state_names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no state `{name}`"));
+    let k = sys.states().names().iter().position(|n| n == name).unwrap_or_else(|| panic!("no state `{name}`"));
     run.states[i][k]
 }
 
@@ -33,7 +33,7 @@ fn out(run: &Run, sys: &System, name: &str, i: usize) -> f64 {
 }
 
 fn mode(run: &Run, sys: &System, i: usize) -> f64 {
-    let k = sys.discrete_names.iter().position(|n| n == "car.control_valve.mode").unwrap();
+    let k = sys.discrete().names().iter().position(|n| n == "car.control_valve.mode").unwrap();
     run.discrete[i][k]
 }
 
@@ -176,7 +176,7 @@ fn emergency_feeds_both_reservoirs_to_the_cylinder() {
     let (i0, i1) = (at(&run, 5.0), at(&run, 39.0));
     assert_eq!(mode(&run, &sys, i0), RELEASE);
     assert_eq!(mode(&run, &sys, at(&run, 5.1)), EMERGENCY);
-    let vent = sys.discrete_names.iter().position(|n| n == "car.control_valve.vent_open").unwrap();
+    let vent = sys.discrete().names().iter().position(|n| n == "car.control_valve.vent_open").unwrap();
     assert_eq!(run.discrete[at(&run, 5.1)][vent], 1.0, "quick action vent not open");
     assert_eq!(run.discrete[i1][vent], 0.0, "vent still open after the pipe has vented");
     // From the trip on, no pipe air reaches the reservoirs or the cylinder (before it, a few ms of

@@ -23,7 +23,7 @@ fn full_service_runs_down_the_rack_and_releases() {
 
     let mut onsets = Vec::new();
     for car in 0..50 {
-        let k = sys.discrete_names.iter().position(|n| *n == format!("car[{car}].control_valve.mode")).unwrap();
+        let k = sys.discrete().names().iter().position(|n| *n == format!("car[{car}].control_valve.mode")).unwrap();
         assert!(run.discrete.iter().all(|d| d[k] != EMERGENCY), "car {car} went to emergency in a service application");
         let onset = run.times.iter().zip(&run.discrete).find(|(_, d)| d[k] == SERVICE).map(|(t, _)| *t);
         let onset = onset.unwrap_or_else(|| panic!("car {car} never applied"));
@@ -68,7 +68,7 @@ fn emergency_runs_down_the_rack_by_quick_action() {
     let sample = run.times[1] - run.times[0];
     let mut trips = Vec::new();
     for car in 0..50 {
-        let k = sys.discrete_names.iter().position(|n| *n == format!("car[{car}].control_valve.mode")).unwrap();
+        let k = sys.discrete().names().iter().position(|n| *n == format!("car[{car}].control_valve.mode")).unwrap();
         let trip = run.times.iter().zip(&run.discrete).find(|(_, d)| d[k] == EMERGENCY).map(|(t, _)| *t);
         let trip = trip.unwrap_or_else(|| panic!("car {car} never went to emergency"));
         let x = (75.0 + 150.0 * car as f64) * 0.3048;

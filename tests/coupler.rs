@@ -162,9 +162,9 @@ fn static_curve_matches_the_breakpoints_slack_and_solid_stiffness() {
 /// Outputs of a compiled model at the given body states (s_f, v_f, s_r, v_r).
 fn evaluate(sys: &consist::system::System, y: &[f64]) -> impl Fn(&str) -> f64 {
     let mut ws = sys.workspace();
-    let mut out = vec![0.0; sys.output_names.len()];
-    sys.outputs(&mut ws, 0.0, y, &sys.d0, &mut out).expect("evaluate");
-    let names = sys.output_names.clone();
+    let mut out = vec![0.0; sys.outputs().len()];
+    sys.eval_outputs(&mut ws, 0.0, y, sys.discrete().initial(), &mut out).expect("evaluate");
+    let names = sys.outputs().names().to_vec();
     move |n: &str| out[names.iter().position(|x| x == n).unwrap_or_else(|| panic!("no output {n}"))]
 }
 
@@ -173,7 +173,7 @@ fn series_nodes_balance_forces_and_stiffnesses_add_in_series() {
     let (flat, sys) = load(&repo("models/two_cars_coupled.yaml"));
     let _ = flat;
     assert_eq!(sys.n_algebraic(), 2, "two knuckle nodes expected");
-    let names = |k: usize| sys.state_names[k].clone();
+    let names = |k: usize| sys.states().name(k).to_string();
     assert_eq!((names(0).as_str(), names(2).as_str()), ("front_car.s", "rear_car.s"));
     // Loading in draft at 1 m/s (tanh = 1 in each gear: share 0.5 m/s over v_eps 0.01 m/s).
     let at = |delta: f64| evaluate(&sys, &[delta, 1.0, 0.0, 0.0]);
@@ -342,11 +342,11 @@ fn cold_start_node_solve_converges_at_random_states() {
     for _ in 0..3000 {
         let y = [0.6 * rnd(), 1.0 + 2.0 * rnd(), 0.6 * rnd(), 2.0 * rnd()];
         let mut ws = sys.workspace();
-        let mut out = vec![0.0; sys.output_names.len()];
-        match sys.outputs(&mut ws, 0.0, &y, &sys.d0, &mut out) {
+        let mut out = vec![0.0; sys.outputs().len()];
+        match sys.eval_outputs(&mut ws, 0.0, &y, sys.discrete().initial(), &mut out) {
             Err(e) => failures.push(format!("{y:?}: {e}")),
             Ok(()) => {
-                let o = |n: &str| out[sys.output_names.iter().position(|x| x == n).unwrap()];
+                let o = |n: &str| out[sys.outputs().names().iter().position(|x| x == n).unwrap()];
                 let (ff, fk, fr) =
                     (o("coupler.front_gear.force"), o("coupler.knuckle.force"), o("coupler.rear_gear.force"));
                 assert!(

@@ -196,9 +196,9 @@ scenarios:
     assert_eq!(run.t_end, 3.0);
     let k_command = sys.discrete_index("heu.tbc_percent").unwrap();
     let k_critical = sys.discrete_index("network.critical_loss").unwrap();
-    let mut d = sys.d0.clone();
+    let mut d = sys.discrete().initial().to_vec();
     let mut ws = sys.workspace();
-    let y = sys.y0.clone();
+    let y = sys.states().initial().to_vec();
     // Two reports: no broadcast.
     d[sys.discrete_index("report[0].value").unwrap()] = 1.0;
     d[sys.discrete_index("report[1].value").unwrap()] = 1.0;

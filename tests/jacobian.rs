@@ -2,9 +2,9 @@
 //! perturb one unknown at a time, for every model in models/, at random state points around y0
 //! and in every discrete configuration the models' scenarios pass through:
 //!
-//! - the ODE's (`System::jacobian` on `jac_cols`) against `System::rhs`, every algebraic unknown
-//!   solved inside each evaluation;
-//! - the DAE's the solver integrates (`System::dae_jacobian` on `dae_cols`) against
+//! - the ODE's (`System::jacobian` on `Patterns::ode_columns`) against `System::rhs`, every
+//!   algebraic unknown solved inside each evaluation;
+//! - the DAE's the solver integrates (`System::dae_jacobian` on `Patterns::dae_columns`) against
 //!   `System::dae_residual`, in x = (y, z_dae): the states and the algebraic unknowns the stepper
 //!   solves with them (the coupler nodes stay solved inside each evaluation).
 //!
@@ -57,10 +57,10 @@ fn cases() -> Vec<Case> {
         .into_iter()
         .map(|p| {
             let (flat, sys) = load(&p);
-            let mut ds = vec![sys.d0.clone()];
+            let mut ds = vec![sys.discrete().initial().to_vec()];
             for sc in &flat.scenarios {
                 // every discrete configuration the scenario passes through
-                let mut d = sys.d0.clone();
+                let mut d = sys.discrete().initial().to_vec();
                 for consist::solver::Command { index: idx, value: v, .. } in sc.plan(&sys).unwrap().commands {
                     d[idx] = v;
                     if !ds.contains(&d) {
@@ -197,14 +197,14 @@ fn compare(sys: &System, y: &[f64], d: &[f64]) -> Worst {
     let mut f0 = vec![0.0; n];
     sys.rhs(&mut ws, 0.0, y, &d, &mut f0).unwrap();
     ws.set_warm_start(&base);
-    let mut coloured: Vec<Vec<f64>> = sys.jac_cols.iter().map(|c| vec![0.0; c.len()]).collect();
+    let mut coloured: Vec<Vec<f64>> = sys.patterns().ode_columns().iter().map(|c| vec![0.0; c.len()]).collect();
     sys.jacobian(&mut ws, 0.0, y, &d, &f0, &mut coloured).unwrap();
 
     // Dense: one state at a time, the same step rule as the solver's.
     let mut dense = vec![vec![0.0; n]; n]; // dense[col][row]
     let mut yp = y.to_vec();
     for (j, col) in dense.iter_mut().enumerate() {
-        yp[j] = y[j] + (y[j].abs() * 1e-7).max(sys.y_scale[j] * 1e-7);
+        yp[j] = y[j] + (y[j].abs() * 1e-7).max(sys.states().scale(j) * 1e-7);
         let h = yp[j] - y[j];
         ws.set_warm_start(&base);
         sys.rhs(&mut ws, 0.0, &yp, &d, col).unwrap();
@@ -213,8 +213,10 @@ fn compare(sys: &System, y: &[f64], d: &[f64]) -> Worst {
         }
         yp[j] = y[j];
     }
-    let names = &sys.state_names;
-    worst_difference(&sys.jac_cols, &coloured, &dense, &sys.y_scale, &|r, j| format!("d{}/d{}", names[r], names[j]))
+    let names = sys.states().names();
+    worst_difference(sys.patterns().ode_columns(), &coloured, &dense, sys.states().scales(), &|r, j| {
+        format!("d{}/d{}", names[r], names[j])
+    })
 }
 
 /// The finite-difference step of DAE unknown `j` at value `v`: `System::dae_probe` (private)
@@ -223,7 +225,7 @@ fn compare(sys: &System, y: &[f64], d: &[f64]) -> Worst {
 /// and every algebraic unknown has the 1e-3 m scale.)
 fn dae_probe(sys: &System, j: usize, v: f64) -> f64 {
     if j < sys.n_states() {
-        (v.abs() * 1e-7).max(sys.y_scale[j] * 1e-7)
+        (v.abs() * 1e-7).max(sys.states().scale(j) * 1e-7)
     } else {
         (sys.unknown_scale(j) * 1e-7).max(v.abs() * 4.0 * f64::EPSILON.sqrt() * 1e-4)
     }
@@ -249,7 +251,7 @@ fn compare_dae(sys: &System, y: &[f64], d: &[f64], dz: &[f64]) -> Worst {
     let base = ws.warm_start();
     sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
     ws.set_warm_start(&base);
-    let mut coloured: Vec<Vec<f64>> = sys.dae_cols.iter().map(|c| vec![0.0; c.len()]).collect();
+    let mut coloured: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
     sys.dae_jacobian(&mut ws, 0.0, &x, &d, &f0, &mut coloured).unwrap();
 
     // Dense: one unknown at a time, the solver's probe, each from the same warm start.
@@ -268,12 +270,14 @@ fn compare_dae(sys: &System, y: &[f64], d: &[f64], dz: &[f64]) -> Worst {
     let scale: Vec<f64> = (0..n).map(|j| sys.unknown_scale(j)).collect();
     let row = |r: usize| {
         if r < n_y {
-            format!("d{}", sys.state_names[r])
+            format!("d{}", sys.states().name(r))
         } else {
             format!("residual({})", sys.unknown_name(r))
         }
     };
-    worst_difference(&sys.dae_cols, &coloured, &dense, &scale, &|r, j| format!("{}/d({})", row(r), sys.unknown_name(j)))
+    worst_difference(sys.patterns().dae_columns(), &coloured, &dense, &scale, &|r, j| {
+        format!("{}/d({})", row(r), sys.unknown_name(j))
+    })
 }
 
 fn dense_checked(sys: &System) -> bool {
@@ -292,10 +296,11 @@ struct Points {
 const NEAR_Y0: Points = Points {
     u: -0.3..0.3,
     y: |sys, u| {
-        sys.y0
+        sys.states()
+            .initial()
             .iter()
             .zip(u)
-            .zip(&sys.y_scale)
+            .zip(sys.states().scales())
             .map(|((y0, u), s)| if *y0 != 0.0 { y0 * (1.0 + u) } else { u * s })
             .collect()
     },
@@ -307,10 +312,11 @@ const NEAR_Y0: Points = Points {
 const FAR_FROM_Y0: Points = Points {
     u: 0.0..4.0,
     y: |sys, u| {
-        sys.y0
+        sys.states()
+            .initial()
             .iter()
             .zip(u)
-            .zip(&sys.y_scale)
+            .zip(sys.states().scales())
             .map(|((y0, u), s)| if *y0 != 0.0 { y0 * u } else { (u - 2.0) * s })
             .collect()
     },
@@ -323,7 +329,7 @@ const FAR_FROM_Y0: Points = Points {
 fn check_points(case: &Case, n_cases: u32, points: &Points) -> Result<String, String> {
     let sys = &case.sys;
     let n = sys.n_states();
-    let n_z = sys.dae_z.len();
+    let n_z = sys.algebraic().dae_z().len();
     let dense = dense_checked(sys);
     // a failing point of a big model is not worth shrinking (each try is a dense Jacobian)
     let max_shrink_iters = if sys.n_unknowns() > 400 { 0 } else { 256 };
@@ -361,7 +367,7 @@ fn check_points(case: &Case, n_cases: u32, points: &Points) -> Result<String, St
     // and exactly at y0 in every discrete configuration, the unknowns consistent
     if points.at_y0 {
         for (di, d) in case.ds.iter().enumerate() {
-            if let Err(e) = at_point(&sys.y0, d, &vec![0.0; n_z]) {
+            if let Err(e) = at_point(sys.states().initial(), d, &vec![0.0; n_z]) {
                 failure.get_or_insert(format!("{e} (at y0, discrete configuration {di})"));
             }
         }
@@ -375,15 +381,15 @@ fn check_points(case: &Case, n_cases: u32, points: &Points) -> Result<String, St
         case.ds.len(),
         if points.at_y0 { " and y0" } else { "" },
         sys.jacobian_nonzeros(),
-        sys.colours.len(),
+        sys.patterns().ode_colours().len(),
         ode.summary()
     );
     if dense {
         report += &format!(
             "\n  DAE ({dae_s:.1} s): {} unknowns ({n_z} algebraic), {} non-zeros, {} colours: {}",
             sys.n_unknowns(),
-            sys.dae_cols.iter().map(Vec::len).sum::<usize>(),
-            sys.dae_colours.len(),
+            sys.patterns().dae_nonzeros(),
+            sys.patterns().dae_colours().len(),
             dae.summary()
         );
     } else {
@@ -478,16 +484,16 @@ fn coloured_jacobian_equals_dense_far_from_y0() {
 #[test]
 fn comparison_detects_a_missing_pattern_entry() {
     let (_, mut sys) = load(&repo("models/two_reservoirs.yaml"));
-    let w = compare(&sys, &sys.y0.clone(), &sys.d0.clone());
+    let w = compare(&sys, sys.states().initial(), sys.discrete().initial());
     assert!(w.check("ODE").is_ok() && w.e_out == 0.0, "{w:?}");
     // remove d(tank_b.m)/d(tank_a.m) from the pattern: column 0 loses row 1
-    sys.jac_cols[0].retain(|&r| r != 1);
-    let w = compare(&sys, &sys.y0.clone(), &sys.d0.clone());
+    sys.patterns_mut_for_tests().ode_columns[0].retain(|&r| r != 1);
+    let w = compare(&sys, sys.states().initial(), sys.discrete().initial());
     assert!(w.e_out > 0.1, "a missing coupling must show up: {w:?}");
     assert!(w.at_out.contains("tank_b") && w.at_out.contains("tank_a"), "{w:?}");
 }
 
-/// The DAE comparison can fail too: an entry missing from `dae_cols` (a state's row, an algebraic
+/// The DAE comparison can fail too: an entry missing from `dae_columns` (a state's row, an algebraic
 /// unknown's residual row) shows up outside the pattern, and two columns that share a row in one
 /// colour show up inside it.
 #[test]
@@ -495,7 +501,7 @@ fn dae_comparison_detects_a_missing_pattern_entry_and_a_bad_colouring() {
     // the ECP manifold valve with its solenoid energised: the piston stroke is a DAE unknown
     let model = || {
         let (_, sys) = load(&repo("models/ecp_valve.yaml"));
-        let mut d = sys.d0.clone();
+        let mut d = sys.discrete().initial().to_vec();
         d[sys.discrete_index("solenoid.value").expect("solenoid.value")] = 1.0;
         let unknown = |name: &str| (0..sys.n_unknowns()).find(|&j| sys.unknown_name(j) == name).expect(name);
         let (stroke, receiver, reservoir) =
@@ -506,8 +512,8 @@ fn dae_comparison_detects_a_missing_pattern_entry_and_a_bad_colouring() {
     // the pilot chamber filled until the piston is between its stops (at y0 it rests on the
     // lower one, and its force balance reads no pressure)
     let stroke_at = |factor: f64| {
-        let mut y = sys.y0.clone();
-        y[(0..sys.n_states()).find(|&j| sys.state_names[j] == "valve.chamber.m").unwrap()] *= factor;
+        let mut y = sys.states().initial().to_vec();
+        y[(0..sys.n_states()).find(|&j| sys.states().name(j) == "valve.chamber.m").unwrap()] *= factor;
         let (mut ws, mut d) = (sys.workspace(), d.clone());
         sys.update_discrete(&mut ws, 0.0, &y, &mut d).unwrap();
         (sys.dae_unknowns(&ws, &y)[stroke], y)
@@ -519,30 +525,30 @@ fn dae_comparison_detects_a_missing_pattern_entry_and_a_bad_colouring() {
         .find(|(s, _)| *s > 0.2 * full_stroke && *s < 0.8 * full_stroke)
         .expect("a chamber pressure with the piston between its stops")
         .1;
-    let no_dz = vec![0.0; sys.dae_z.len()];
+    let no_dz = vec![0.0; sys.algebraic().dae_z().len()];
     let w = compare_dae(&sys, &y, &d, &no_dz);
     assert!(w.check("DAE").is_ok() && w.e_out == 0.0, "{w:?}");
 
     // d(receiver.m)/dt no longer depends on the stroke
     let (mut sys, ..) = model();
-    assert!(sys.dae_cols[stroke].contains(&receiver));
-    sys.dae_cols[stroke].retain(|&r| r != receiver);
+    assert!(sys.patterns().dae_columns()[stroke].contains(&receiver));
+    sys.patterns_mut_for_tests().dae_columns[stroke].retain(|&r| r != receiver);
     let w = compare_dae(&sys, &y, &d, &no_dz);
     assert!(w.e_out > 0.1, "a missing coupling must show up: {w:?}");
     assert!(w.at_out.contains("dreceiver.m/") && w.at_out.contains("stroke"), "{w:?}");
 
     // the piston's force balance no longer depends on the auxiliary reservoir's pressure
     let (mut sys, ..) = model();
-    assert!(sys.dae_cols[reservoir].contains(&stroke));
-    sys.dae_cols[reservoir].retain(|&r| r != stroke);
+    assert!(sys.patterns().dae_columns()[reservoir].contains(&stroke));
+    sys.patterns_mut_for_tests().dae_columns[reservoir].retain(|&r| r != stroke);
     let w = compare_dae(&sys, &y, &d, &no_dz);
     assert!(w.e_out > 0.1, "a missing coupling must show up: {w:?}");
     assert!(w.at_out.contains("residual(algebraic valve.chamber.stroke)/d(auxiliary_reservoir.m)"), "{w:?}");
 
     // the reservoir and the stroke in one colour: they share the rows of both
     let (mut sys, ..) = model();
-    sys.dae_colours.retain(|c| !c.contains(&stroke));
-    sys.dae_colours.iter_mut().find(|c| c.contains(&reservoir)).unwrap().push(stroke);
+    sys.patterns_mut_for_tests().dae_colours.retain(|c| !c.contains(&stroke));
+    sys.patterns_mut_for_tests().dae_colours.iter_mut().find(|c| c.contains(&reservoir)).unwrap().push(stroke);
     let w = compare_dae(&sys, &y, &d, &no_dz);
     assert!(w.e_in > 0.1, "mixed columns must show up: {w:?}");
 }

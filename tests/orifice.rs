@@ -176,8 +176,8 @@ connections:
     );
     let (_, sys) = load(&m.path);
     let mut ws = sys.workspace();
-    let mut out = vec![0.0; sys.output_names.len()];
-    sys.outputs(&mut ws, 0.0, &sys.y0, &sys.d0, &mut out).unwrap();
+    let mut out = vec![0.0; sys.outputs().len()];
+    sys.eval_outputs(&mut ws, 0.0, sys.states().initial(), sys.discrete().initial(), &mut out).unwrap();
     let k = sys.output_index("o.flow").unwrap();
     let kp = sys.output_index("o_plain.flow").unwrap();
     let a = 2.36e-6 * 2.01e-6 / (2.36e-6f64.powi(2) + 2.01e-6f64.powi(2)).sqrt();

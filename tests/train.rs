@@ -34,7 +34,7 @@ fn budget(sys: &System, run: &Run) -> Stop {
         (1..=end).map(|i| 0.5 * (f(i - 1) + f(i)) * (run.times[i] - run.times[i - 1])).sum::<f64>()
     };
     let (mut kinetic, mut brake, mut resistance, mut brake_force) = (0.0, 0.0, 0.0, 0.0);
-    for v in sys.output_names.iter().filter_map(|n| n.strip_suffix(".body.v")) {
+    for v in sys.outputs().names().iter().filter_map(|n| n.strip_suffix(".body.v")) {
         let vel = run.output(sys, &format!("{v}.body.v")).unwrap();
         let mass = run.output(sys, &format!("{v}.body.mass")).unwrap()[0];
         kinetic += 0.5 * mass * (vel[0] * vel[0] - vel[end] * vel[end]);

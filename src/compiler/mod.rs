@@ -12,7 +12,7 @@
 //! 5. `structure`: dependencies (`deps`), a matching of rows to unknowns, the BLT blocks and
 //!    what evaluates them, which blocks f solves inside (`Structure`);
 //! 6. `pattern`: the Jacobian patterns of the ODE and of the DAE, coloured (`Patterns`);
-//! 7. `assemble`: the `System`.
+//! 7. `assemble`: the `System`, its typed parts built from the products.
 //!
 //! Every stage reports its errors at the YAML location of what is wrong (the first error in
 //! instance, connection and net order). No stage searches a list inside a loop over the model:
@@ -30,7 +30,7 @@ mod unknowns;
 
 use crate::error::Result;
 use crate::model::FlatModel;
-use crate::system::System;
+use crate::system::{self, System};
 use build::Parts;
 use layout::Vectors;
 use nets::Nets;
@@ -48,7 +48,7 @@ pub fn compile(model: &FlatModel) -> Result<System> {
     Ok(assemble(model, parts, nets, vectors, unknowns, structure, patterns))
 }
 
-/// Stage 7: the products moved into the system's fields.
+/// Stage 7: the products moved into the system's parts.
 fn assemble(
     model: &FlatModel,
     parts: Parts,
@@ -58,41 +58,38 @@ fn assemble(
     structure: Structure,
     patterns: Patterns,
 ) -> System {
-    let mut sys = System::empty(model.name.clone());
-    sys.instance_names = model.instances.iter().map(|i| i.name.clone()).collect();
-    sys.instance_kinds = model.instances.iter().map(|i| i.kind.name).collect();
-    sys.comps = parts.comps;
-    sys.nets = nets.nets;
-    sys.n_components_graph = nets.n_subsystems;
-
-    sys.layouts = vectors.layouts;
-    sys.state_names = vectors.state_names;
-    sys.y0 = vectors.y0;
-    sys.y_scale = vectors.y_scale;
-    sys.n_comp_res = vectors.n_comp_res;
-    sys.discrete_names = vectors.discrete_names;
-    sys.d0 = vectors.d0;
-    sys.n_zc = vectors.n_zc;
-    sys.output_offset = vectors.output_offset;
-    sys.output_names = vectors.output_names;
-    sys.output_units = vectors.output_units;
-
-    sys.z_net = unknowns.z_net;
-    sys.z_scale = unknowns.z_scale;
-    sys.z_tolerance = unknowns.z_tolerance;
-    sys.z0 = unknowns.z0;
-    sys.junctions = unknowns.junctions;
-
-    sys.row_of_z = structure.row_of_z;
-    sys.algebraic_blocks = structure.algebraic_blocks;
-    sys.dae_z = structure.dae_z;
-
-    sys.mass = patterns.mass;
-    sys.mass_identity = patterns.mass_identity;
-    sys.jac_cols = patterns.jac_cols;
-    sys.colours = patterns.colours;
-    sys.dae_cols = patterns.dae_cols;
-    sys.dae_colours = patterns.dae_colours;
-    sys.finish();
-    sys
+    let components = system::Components::new(
+        parts.comps,
+        model.instances.iter().map(|i| i.name.clone()).collect(),
+        model.instances.iter().map(|i| i.kind.name).collect(),
+        vectors.layouts,
+    );
+    let discrete_offsets = (0..components.len()).map(|c| components.layout(c).discrete_offset).collect();
+    System::new(
+        model.name.clone(),
+        components,
+        system::Nets::new(nets.nets, nets.n_subsystems),
+        system::States::new(vectors.y0, vectors.y_scale, vectors.state_names),
+        system::Discrete::new(vectors.d0, vectors.discrete_names, discrete_offsets, vectors.n_zc),
+        system::Outputs::new(vectors.output_offset, vectors.output_names, vectors.output_units),
+        system::Algebraic::new(
+            unknowns.z_net,
+            unknowns.z_scale,
+            unknowns.z_tolerance,
+            unknowns.z0,
+            vectors.n_comp_res,
+            unknowns.junctions,
+            structure.row_of_z,
+            structure.algebraic_blocks,
+            structure.dae_z,
+        ),
+        system::Patterns::new(
+            patterns.jac_cols,
+            patterns.colours,
+            patterns.dae_cols,
+            patterns.dae_colours,
+            patterns.mass,
+            patterns.mass_identity,
+        ),
+    )
 }

@@ -160,10 +160,10 @@ impl Scenario {
 
     fn bind_commands(&self, sys: &System) -> Result<Vec<solver::Command>> {
         let settable = || {
-            if sys.discrete_names.len() > 8 {
-                format!("{}, ...", sys.discrete_names[..8].join(", "))
+            if sys.discrete().len() > 8 {
+                format!("{}, ...", sys.discrete().names()[..8].join(", "))
             } else {
-                sys.discrete_names.join(", ")
+                sys.discrete().names().join(", ")
             }
         };
         self.commands
@@ -173,7 +173,7 @@ impl Scenario {
                     c.origin.error(format!(
                         "`{}` is not a settable state of this model{} (settable: {})",
                         c.target,
-                        suggest(&c.target, sys.discrete_names.iter().map(String::as_str)),
+                        suggest(&c.target, sys.discrete().names().iter().map(String::as_str)),
                         settable()
                     ))
                 })?;
@@ -188,7 +188,7 @@ impl Scenario {
             u.origin.error(format!(
                 "`{}` is not an output of this model{}",
                 u.output,
-                suggest(&u.output, sys.output_names.iter().map(String::as_str))
+                suggest(&u.output, sys.outputs().names().iter().map(String::as_str))
             ))
         })?;
         let compare = match u.compare {
@@ -201,14 +201,14 @@ impl Scenario {
     fn bind_recording(&self, sys: &System) -> Result<Recording> {
         let Some(patterns) = &self.record else { return Ok(Recording::All) };
         let mut cols = Vec::new();
-        let mut taken = vec![false; sys.output_names.len()];
+        let mut taken = vec![false; sys.outputs().len()];
         for (pattern, origin) in patterns {
             let matched: Vec<usize> =
-                (0..sys.output_names.len()).filter(|&k| glob_match(pattern, &sys.output_names[k])).collect();
+                (0..sys.outputs().len()).filter(|&k| glob_match(pattern, sys.outputs().name(k))).collect();
             if matched.is_empty() {
                 return Err(origin.error(format!(
                     "`{pattern}` matches no output of this model{}",
-                    suggest(pattern, sys.output_names.iter().map(String::as_str))
+                    suggest(pattern, sys.outputs().names().iter().map(String::as_str))
                 )));
             }
             for k in matched {

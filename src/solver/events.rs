@@ -45,7 +45,7 @@ impl DenseStep<'_> {
 
 impl RootFinder {
     pub fn new(sys: &System) -> RootFinder {
-        let n = sys.n_zc;
+        let n = sys.discrete().n_zero_crossings();
         RootFinder { g0: vec![0.0; n], g1: vec![0.0; n], g: vec![0.0; n], xi: vec![0.0; sys.n_unknowns()] }
     }
 
@@ -71,14 +71,15 @@ impl RootFinder {
         time_tolerance: f64,
         merge_window: f64,
     ) -> Result<Option<f64>, EvalError> {
-        if sys.n_zc == 0 {
+        if sys.discrete().n_zero_crossings() == 0 {
             return Ok(None);
         }
         sys.zero_crossings(ws, step.t0 + step.h, step.x1, d, &mut self.g1)?;
         if !crossed(&self.g0, &self.g1) {
             return Ok(None);
         }
-        let k = (0..sys.n_zc).find(|&k| crossed_one(self.g0[k], self.g1[k])).expect("a crossing");
+        let k =
+            (0..sys.discrete().n_zero_crossings()).find(|&k| crossed_one(self.g0[k], self.g1[k])).expect("a crossing");
         let (mut lo, mut hi) = (0.0, 1.0);
         let (mut glo, mut ghi) = (self.g0[k], self.g1[k]);
         for _ in 0..50 {

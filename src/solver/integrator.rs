@@ -74,9 +74,9 @@ impl<'a> Integrator<'a> {
         let tol = Tolerances { rtol: opts.rtol, atol: opts.atol, norm: opts.norm };
         let mut stepper = Stepper::new(sys, tol, opts.newton.clone()).map_err(|e| Error::Solver { t: t0, msg: e })?;
         let mut d = d0;
-        super::events::iterate_discrete(sys, &mut stepper.ws, t0, &sys.y0, &mut d)
+        super::events::iterate_discrete(sys, &mut stepper.ws, t0, sys.states().initial(), &mut d)
             .map_err(|m| Error::Solver { t: t0, msg: m })?;
-        let x = sys.dae_unknowns(&stepper.ws, &sys.y0);
+        let x = sys.dae_unknowns(&stepper.ws, sys.states().initial());
         let mut roots = RootFinder::new(sys);
         roots.reset(sys, &mut stepper.ws, t0, &x, &d).map_err(|e| eval_error(t0, e))?;
         Ok(Integrator {
@@ -232,7 +232,7 @@ impl<'a> Integrator<'a> {
     /// starts a fast transient: a pilot chamber fills in about 15 ms).
     pub fn handle_event(&mut self, d_before: &[f64]) -> Result<()> {
         let (sys, t, n_y) = (self.sys, self.t, self.sys.n_states());
-        for (k, &z) in sys.dae_z.iter().enumerate() {
+        for (k, &z) in sys.algebraic().dae_z().iter().enumerate() {
             self.stepper.ws.z[z] = self.x[n_y + k];
         }
         super::events::iterate_discrete(sys, &mut self.stepper.ws, t, &self.x[..n_y], &mut self.d)

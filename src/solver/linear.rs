@@ -31,7 +31,7 @@ impl NewtonMatrix {
     pub fn new(sys: &System) -> Result<NewtonMatrix, String> {
         let n = sys.n_unknowns();
         let n_y = sys.n_states();
-        let cols = &sys.dae_cols;
+        let cols = &sys.patterns().dae_columns();
         let mut trip = Vec::with_capacity(cols.iter().map(Vec::len).sum());
         for (j, rows) in cols.iter().enumerate() {
             for &r in rows {
@@ -39,7 +39,7 @@ impl NewtonMatrix {
             }
         }
         let mat = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).map_err(|e| format!("{e:?}"))?;
-        // Storage order is column-major with sorted rows: the order of `dae_cols`.
+        // Storage order is column-major with sorted rows: the order of `Patterns::dae_columns`.
         let mut pos = std::collections::HashMap::new();
         let mut algebraic = Vec::new();
         for (j, rows) in cols.iter().enumerate() {
@@ -49,7 +49,7 @@ impl NewtonMatrix {
             }
         }
         let mut mass_vals = vec![0.0; algebraic.len()];
-        for &(r, c, v) in &sys.mass {
+        for &(r, c, v) in sys.patterns().mass() {
             mass_vals[pos[&(r, c)]] += v;
         }
         // Simplicial (left-looking, partial pivoting): on the 50-car rack and the 75-car train
@@ -77,7 +77,7 @@ impl NewtonMatrix {
     }
 
     /// Factorise W = M - c J (state rows) and -J (algebraic rows), J given per column in the
-    /// order of `dae_cols`.
+    /// order of `Patterns::dae_columns`.
     pub fn factor(&mut self, c: f64, jac: &[Vec<f64>]) -> Result<(), String> {
         {
             let vals = self.mat.val_mut();
@@ -121,11 +121,11 @@ impl NewtonMatrix {
     /// out = M x on the state rows (the algebraic rows of M are zero).
     pub fn mass_times(&self, sys: &System, x: &[f64], out: &mut [f64]) {
         let n_y = sys.n_states();
-        if sys.mass_identity {
+        if sys.patterns().mass_is_identity() {
             out[..n_y].copy_from_slice(&x[..n_y]);
         } else {
             out[..n_y].iter_mut().for_each(|v| *v = 0.0);
-            for &(r, c, v) in &sys.mass {
+            for &(r, c, v) in sys.patterns().mass() {
                 out[r] += v * x[c];
             }
         }

@@ -76,7 +76,7 @@ impl Default for Options {
 pub fn simulate(sys: &System, plan: &Plan, opts: &Options, progress: &mut dyn FnMut(f64)) -> Result<Run> {
     let wall = std::time::Instant::now();
     let t_end = plan.duration_s;
-    let mut d = sys.d0.clone();
+    let mut d = sys.discrete().initial().to_vec();
     let mut next_cmd = apply_commands(plan, 0, 0.0, &mut d);
     let mut integ = Integrator::new(sys, opts, 0.0, d, opts.h_initial.min(plan.sample_s))?;
     let mut recorder = recording::Recorder::new(sys, plan)?;

@@ -40,7 +40,7 @@ pub enum Recording {
     /// Every state, output and discrete state.
     #[default]
     All,
-    /// Only these outputs (indices into `System::output_names`), no states or discrete states:
+    /// Only these outputs (indices into `System::outputs().names()`), no states or discrete states:
     /// long runs of large models keep their memory small.
     Outputs(Vec<usize>),
 }

@@ -39,7 +39,7 @@ impl Run {
         Some(self.outputs.iter().map(|o| o[c]).collect())
     }
     pub fn state(&self, sys: &System, name: &str) -> Option<Vec<f64>> {
-        let k = sys.state_names.iter().position(|n| n == name)?;
+        let k = sys.states().names().iter().position(|n| n == name)?;
         Some(self.states.iter().map(|s| s[k]).collect())
     }
 }
@@ -67,12 +67,12 @@ pub struct Recorder<'a> {
 impl<'a> Recorder<'a> {
     pub fn new(sys: &'a System, plan: &'a Plan) -> Result<Recorder<'a>> {
         let (output_columns, everything) = match &plan.recording {
-            Recording::All => ((0..sys.output_names.len()).collect::<Vec<_>>(), true),
+            Recording::All => ((0..sys.outputs().len()).collect::<Vec<_>>(), true),
             Recording::Outputs(cols) => {
-                if let Some(&bad) = cols.iter().find(|&&k| k >= sys.output_names.len()) {
+                if let Some(&bad) = cols.iter().find(|&&k| k >= sys.outputs().len()) {
                     return Err(crate::error::Error::Usage(format!(
                         "recording asks for output {bad}, the model has {}",
-                        sys.output_names.len()
+                        sys.outputs().len()
                     )));
                 }
                 (cols.clone(), false)
@@ -85,7 +85,7 @@ impl<'a> Recorder<'a> {
             plan,
             everything,
             comps: sys.output_components(&wanted),
-            out: vec![0.0; sys.output_names.len()],
+            out: vec![0.0; sys.outputs().len()],
             xi: vec![0.0; sys.n_unknowns()],
             next_sample: 0,
             run: Run {
@@ -110,10 +110,10 @@ impl<'a> Recorder<'a> {
     pub fn record(&mut self, integ: &mut Integrator, t: f64, x: &[f64]) -> Result<bool> {
         let (sys, n_y) = (self.sys, self.sys.n_states());
         let ws = &mut integ.stepper.ws;
-        for (k, &z) in sys.dae_z.iter().enumerate() {
+        for (k, &z) in sys.algebraic().dae_z().iter().enumerate() {
             ws.z[z] = x[n_y + k];
         }
-        sys.outputs_of(ws, t, &x[..n_y], &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
+        sys.eval_outputs_of(ws, t, &x[..n_y], &integ.d, &mut self.out, &self.comps).map_err(|e| eval_error(t, e))?;
         let run = &mut self.run;
         run.times.push(t);
         if self.everything {

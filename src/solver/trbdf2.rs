@@ -123,7 +123,7 @@ impl<'a> Stepper<'a> {
             sys,
             ws: sys.workspace(),
             w: NewtonMatrix::new(sys)?,
-            jac: sys.dae_cols.iter().map(|c| vec![0.0; c.len()]).collect(),
+            jac: sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect(),
             jac_fresh: false,
             jac_valid: false,
             factored_h: f64::NAN,
@@ -167,11 +167,11 @@ impl<'a> Stepper<'a> {
     /// (a consistent start after an event), warm-started from x's.
     pub fn consistent(&mut self, t: f64, x: &mut [f64], d: &[f64]) -> Result<(), StepFailure> {
         let n_y = self.sys.n_states();
-        for (k, &z) in self.sys.dae_z.iter().enumerate() {
+        for (k, &z) in self.sys.algebraic().dae_z().iter().enumerate() {
             self.ws.z[z] = x[n_y + k];
         }
         self.sys.solve_algebraic(&mut self.ws, t, &x[..n_y], d).map_err(StepFailure::Eval)?;
-        for (k, &z) in self.sys.dae_z.iter().enumerate() {
+        for (k, &z) in self.sys.algebraic().dae_z().iter().enumerate() {
             x[n_y + k] = self.ws.z[z];
         }
         Ok(())
@@ -231,7 +231,7 @@ impl<'a> Stepper<'a> {
         let f0 = self.f_n.clone();
         self.sys.dae_jacobian(&mut self.ws, t, y, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
         self.stats.jacobians += 1;
-        self.stats.rhs_evaluations += self.sys.dae_colours.len() as u64;
+        self.stats.rhs_evaluations += self.sys.patterns().dae_colours().len() as u64;
         self.jac_fresh = true;
         self.jac_valid = true;
         self.factored_h = f64::NAN;
@@ -283,7 +283,7 @@ impl<'a> Stepper<'a> {
                 let f0 = fx.to_vec();
                 self.sys.dae_jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
                 self.stats.jacobians += 1;
-                self.stats.rhs_evaluations += self.sys.dae_colours.len() as u64;
+                self.stats.rhs_evaluations += self.sys.patterns().dae_colours().len() as u64;
                 self.jac_fresh = true;
                 self.factored_h = f64::NAN;
                 self.factor(h)?;

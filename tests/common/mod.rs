@@ -75,14 +75,14 @@ pub fn last_command_s(sc: &Scenario) -> Option<f64> {
 
 pub fn series(run: &Run, sys: &System, name: &str) -> Vec<f64> {
     run.output(sys, name).or_else(|| run.state(sys, name)).unwrap_or_else(|| {
-        panic!("no output or state `{name}` (outputs: {:?}, states: {:?})", sys.output_names, sys.state_names)
+        panic!("no output or state `{name}` (outputs: {:?}, states: {:?})", sys.outputs().names(), sys.states().names())
     })
 }
 
 /// Sum of all air-mass states (`*.m`) at each sample.
 pub fn total_mass(run: &Run, sys: &System) -> Vec<f64> {
     let idx: Vec<usize> =
-        sys.state_names.iter().enumerate().filter(|(_, n)| n.ends_with(".m")).map(|(k, _)| k).collect();
+        sys.states().names().iter().enumerate().filter(|(_, n)| n.ends_with(".m")).map(|(k, _)| k).collect();
     assert!(!idx.is_empty(), "no mass states");
     run.states.iter().map(|y| idx.iter().map(|&k| y[k]).sum()).collect()
 }
