@@ -42,6 +42,9 @@ pub struct NewtonOptions {
     pub refresh_above_rate: f64,
     /// A contraction rate above this (after two iterations) fails the stage.
     pub fail_above_rate: f64,
+    /// The Newton matrix is refactorised when h differs from the h it was factorised for by more
+    /// than this fraction.
+    pub refactor_above: f64,
 }
 
 impl Default for NewtonOptions {
@@ -52,6 +55,7 @@ impl Default for NewtonOptions {
             estimated_error_tolerance: 0.02,
             refresh_above_rate: 0.5,
             fail_above_rate: 0.9,
+            refactor_above: 0.3,
         }
     }
 }
@@ -238,8 +242,12 @@ impl<'a> Stepper<'a> {
         Ok(())
     }
 
+    /// Factorises W for step h, unless the factorisation at hand is for a step within
+    /// `NewtonOptions::refactor_above` of it: the Newton iteration then converges at a rate of
+    /// about that relative difference, to the same solution (as CVODE reuses its Newton matrix).
     fn factor(&mut self, h: f64) -> Result<(), StepFailure> {
-        if self.factored_h != h {
+        let close = (h / self.factored_h - 1.0).abs() <= self.newton.refactor_above;
+        if !close {
             self.w.factor(D * h, &self.jac).map_err(|e| StepFailure::Eval(EvalError::NotFinite(e)))?;
             self.stats.factorizations += 1;
             self.factored_h = h;
