@@ -572,26 +572,11 @@ impl System {
         f0: &[f64],
         values: &mut [Vec<f64>],
     ) -> Result<(), EvalError> {
-        let n = x.len();
-        let mut xp = x.to_vec();
-        let mut fp = vec![0.0; n];
-        let base = ws.warm_start();
-        for group in self.patterns.dae_colours() {
-            for &j in group {
-                xp[j] = x[j] + self.dae_probe(j, x[j]);
-            }
-            ws.set_warm_start(&base);
-            self.dae_residual(ws, t, &xp, d, &mut fp)?;
-            for &j in group {
-                let h = xp[j] - x[j];
-                for (k, &r) in self.patterns.dae_columns()[j].iter().enumerate() {
-                    values[j][k] = (fp[r] - f0[r]) / h;
-                }
-                xp[j] = x[j];
-            }
-        }
-        ws.set_warm_start(&base);
-        Ok(())
+        let (columns, colours) = (self.patterns.dae_columns(), self.patterns.dae_colours());
+        let probe = |j: usize, v: f64| self.dae_probe(j, v);
+        coloured_differences(ws, x, f0, columns, colours, probe, values, |ws, xp, fp| {
+            self.dae_residual(ws, t, xp, d, fp)
+        })
     }
 
     /// Finite-difference step for DAE unknown `j` at value `v`.
@@ -721,7 +706,8 @@ impl System {
         Err("discrete states keep changing at one instant (event chattering)".into())
     }
 
-    /// Coloured finite-difference Jacobian of f at (t, y), values in the order of `patterns().ode_columns()`.
+    /// Coloured finite-difference Jacobian of f at (t, y), values in the order of
+    /// `patterns().ode_columns()`.
     pub fn jacobian(
         &self,
         ws: &mut Workspace,
@@ -731,25 +717,43 @@ impl System {
         f0: &[f64],
         values: &mut [Vec<f64>],
     ) -> Result<(), EvalError> {
-        let n = self.n_states();
-        let mut yp = y.to_vec();
-        let mut fp = vec![0.0; n];
-        let base = ws.warm_start();
-        for group in self.patterns.ode_colours() {
-            for &j in group {
-                yp[j] = y[j] + (y[j].abs() * 1e-7).max(self.states.scale(j) * 1e-7);
-            }
-            ws.set_warm_start(&base);
-            self.rhs(ws, t, &yp, d, &mut fp)?;
-            for &j in group {
-                let h = yp[j] - y[j];
-                for (k, &r) in self.patterns.ode_columns()[j].iter().enumerate() {
-                    values[j][k] = (fp[r] - f0[r]) / h;
-                }
-                yp[j] = y[j];
-            }
+        let (columns, colours) = (self.patterns.ode_columns(), self.patterns.ode_colours());
+        let probe = |j: usize, v: f64| (v.abs() * 1e-7).max(self.states.scale(j) * 1e-7);
+        coloured_differences(ws, y, f0, columns, colours, probe, values, |ws, yp, fp| self.rhs(ws, t, yp, d, fp))
+    }
+}
+
+/// Coloured finite differences around x (where f is `f0`): the columns of each colour are probed
+/// together by `probe(j, x_j)`, `eval` gives f there, and each column's rows take the change. Every
+/// probe starts from the workspace's warm start at the call, which is restored at the end.
+#[allow(clippy::too_many_arguments)]
+fn coloured_differences(
+    ws: &mut Workspace,
+    x: &[f64],
+    f0: &[f64],
+    columns: &[Vec<usize>],
+    colours: &[Vec<usize>],
+    probe: impl Fn(usize, f64) -> f64,
+    values: &mut [Vec<f64>],
+    mut eval: impl FnMut(&mut Workspace, &[f64], &mut [f64]) -> Result<(), EvalError>,
+) -> Result<(), EvalError> {
+    let mut xp = x.to_vec();
+    let mut fp = vec![0.0; f0.len()];
+    let base = ws.warm_start();
+    for group in colours {
+        for &j in group {
+            xp[j] = x[j] + probe(j, x[j]);
         }
         ws.set_warm_start(&base);
-        Ok(())
+        eval(ws, &xp, &mut fp)?;
+        for &j in group {
+            let h = xp[j] - x[j];
+            for (k, &r) in columns[j].iter().enumerate() {
+                values[j][k] = (fp[r] - f0[r]) / h;
+            }
+            xp[j] = x[j];
+        }
     }
+    ws.set_warm_start(&base);
+    Ok(())
 }
