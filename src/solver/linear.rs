@@ -1,16 +1,21 @@
 //! The Newton matrix of the implicit stages on the DAE's sparse pattern, and its LU
-//! factorisation by faer. The symbolic factorisation is computed once per system.
+//! factorisation. The fill-reducing column order (faer's COLAMD) is computed once per system;
+//! a factorisation with partial pivoting (faer's) fixes the pivot sequence, and the matrices
+//! after it are refactorised on that sequence (`static_lu`) until a pivot grows too small.
 //!
 //! For x = (y, z) the stage equations are M (y - base) - c f(y, z) = 0 on the state rows and
 //! g(y, z) = 0 on the algebraic rows, so the matrix is W = M - c J on the state rows and -J on
 //! the algebraic rows (not scaled by c, so that partial pivoting sees rows of their own size).
 
+use super::static_lu::{Columns, StaticLu};
 use crate::system::System;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, LuSymbolicParams, NumericLu, SymbolicLu};
-use faer::sparse::linalg::SupernodalThreshold;
+use faer::perm::PermRef;
+use faer::sparse::linalg::colamd;
+use faer::sparse::linalg::lu::simplicial::{
+    factorize_simplicial_numeric_lu, factorize_simplicial_numeric_lu_scratch, SimplicialLu,
+};
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{Conj, Par};
 
 /// Why the Newton matrix could not be factorised, with the unknowns (indices into the DAE's
 /// unknowns) involved.
@@ -29,13 +34,26 @@ pub struct NewtonMatrix {
     mass_vals: Vec<f64>,
     /// Whether each stored entry is on an algebraic row.
     algebraic: Vec<bool>,
-    /// The symbolic factorisation (fill-reducing ordering), computed once; the numeric
-    /// factors and the scratch memory are reused by every factorisation and solve.
-    symbolic: SymbolicLu<usize>,
-    numeric: NumericLu<usize, f64>,
+    /// The fill-reducing column order and its inverse, computed once.
+    col_perm: Vec<usize>,
+    col_perm_inv: Vec<usize>,
+    /// The last pivoting factorisation (faer's simplicial LU) and its row order.
+    pivoting: SimplicialLu<usize, f64>,
+    row_perm: Vec<usize>,
+    row_perm_inv: Vec<usize>,
+    pivot_scratch: MemBuffer,
+    /// The factors in use: the pivoting factorisation's, refactorised since.
+    factors: Option<StaticLu>,
     factored: bool,
-    factor_scratch: MemBuffer,
-    solve_scratch: MemBuffer,
+}
+
+/// How a factorisation went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Factored {
+    /// On the last pivot sequence.
+    Refactored,
+    /// With a search for the pivots (the first, or a pivot of the last sequence fell too small).
+    Pivoted,
 }
 
 impl NewtonMatrix {
@@ -63,33 +81,36 @@ impl NewtonMatrix {
         for &(r, c, v) in sys.patterns().mass() {
             mass_vals[pos[&(r, c)]] += v;
         }
-        // Simplicial (left-looking, partial pivoting): on the 50-car rack and the 75-car train
-        // the supernodal factorisation took about twice as long (few, small supernodes).
-        let params = LuSymbolicParams {
-            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-            ..Default::default()
-        };
-        let symbolic = factorize_symbolic_lu(mat.symbolic(), params).map_err(|e| format!("{e:?}"))?;
-        let factor_scratch =
-            MemBuffer::try_new(symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()))
-                .map_err(|e| format!("{e:?}"))?;
-        let solve_scratch =
-            MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)).map_err(|e| format!("{e:?}"))?;
+        // Simplicial (left-looking, partial pivoting) rather than supernodal: on the 50-car rack
+        // and the 75-car train the supernodal factorisation took about twice as long (few, small
+        // supernodes).
+        let mut col_perm = vec![0; n];
+        let mut col_perm_inv = vec![0; n];
+        let a = mat.symbolic();
+        let req = colamd::order_scratch::<usize>(n, n, a.compute_nnz());
+        let mut scratch = MemBuffer::try_new(req).map_err(|e| format!("{e:?}"))?;
+        colamd::order(&mut col_perm, &mut col_perm_inv, a, Default::default(), MemStack::new(&mut scratch))
+            .map_err(|e| format!("{e:?}"))?;
+        let pivot_scratch = MemBuffer::try_new(factorize_simplicial_numeric_lu_scratch::<usize, f64>(n, n))
+            .map_err(|e| format!("{e:?}"))?;
         Ok(NewtonMatrix {
             mat,
             mass_vals,
             algebraic,
-            symbolic,
-            numeric: NumericLu::new(),
+            col_perm,
+            col_perm_inv,
+            pivoting: SimplicialLu::new(),
+            row_perm: vec![0; n],
+            row_perm_inv: vec![0; n],
+            pivot_scratch,
+            factors: None,
             factored: false,
-            factor_scratch,
-            solve_scratch,
         })
     }
 
     /// Factorise W = M - c J (state rows) and -J (algebraic rows), J given per column in the
     /// order of `Patterns::dae_columns`.
-    pub fn factor(&mut self, c: f64, jac: &[Vec<f64>]) -> Result<(), FactorError> {
+    pub fn factor(&mut self, c: f64, jac: &[Vec<f64>]) -> Result<Factored, FactorError> {
         {
             let vals = self.mat.val_mut();
             let mut k = 0;
@@ -103,29 +124,46 @@ impl NewtonMatrix {
         if self.mat.val().iter().any(|v| !v.is_finite()) {
             return Err(FactorError::NonFinite(self.unknowns_where(|v| !v.is_finite())));
         }
+        self.factored = false;
+        let columns = Columns {
+            col_ptr: self.mat.symbolic().col_ptr(),
+            row_idx: self.mat.symbolic().row_idx(),
+            val: self.mat.val(),
+        };
+        if let Some(lu) = self.factors.as_mut() {
+            if lu.refactor(&columns) {
+                self.factored = true;
+                return Ok(Factored::Refactored);
+            }
+        }
+        self.factor_pivoting()
+    }
+
+    /// A factorisation that searches for its pivots (faer's), whose sequence the next
+    /// factorisations reuse.
+    fn factor_pivoting(&mut self) -> Result<Factored, FactorError> {
         // faer's LU does not fail on a zero pivot (the solve then returns NaN): an empty row or
         // column, the common singular case (an equation that depends on nothing), is found here.
         let empty = self.empty_lines();
         if !empty.is_empty() {
             return Err(FactorError::Singular { detail: "a row or a column of zeros".into(), empty });
         }
-        self.factored = false;
-        let factored = self
-            .symbolic
-            .factorize_numeric_lu(
-                &mut self.numeric,
-                self.mat.as_ref(),
-                Par::Seq,
-                MemStack::new(&mut self.factor_scratch),
-                Default::default(),
-            )
-            .map(|_| ())
-            .map_err(|e| format!("{e:?}"));
-        if let Err(detail) = factored {
-            return Err(FactorError::Singular { detail, empty: self.empty_lines() });
+        self.factors = None;
+        let col_perm = PermRef::new_checked(&self.col_perm, &self.col_perm_inv, self.col_perm.len());
+        let factored = factorize_simplicial_numeric_lu(
+            &mut self.row_perm,
+            &mut self.row_perm_inv,
+            &mut self.pivoting,
+            self.mat.as_ref(),
+            col_perm,
+            MemStack::new(&mut self.pivot_scratch),
+        );
+        if let Err(e) = factored {
+            return Err(FactorError::Singular { detail: format!("{e:?}"), empty: self.empty_lines() });
         }
+        self.factors = Some(StaticLu::from_pivoting(&self.pivoting, &self.row_perm, &self.col_perm));
         self.factored = true;
-        Ok(())
+        Ok(Factored::Pivoted)
     }
 
     /// Unknowns (rows and columns of W) holding an entry for which `bad` holds, sorted.
@@ -172,13 +210,7 @@ impl NewtonMatrix {
     /// Solve W x = b in place.
     pub fn solve(&mut self, b: &mut [f64]) {
         assert!(self.factored, "factor before solve");
-        let n = b.len();
-        LuRef::new_unchecked(&self.symbolic, &self.numeric).solve_in_place_with_conj(
-            Conj::No,
-            faer::MatMut::from_column_major_slice_mut(b, n, 1),
-            Par::Seq,
-            MemStack::new(&mut self.solve_scratch),
-        );
+        self.factors.as_mut().expect("factored").solve(b);
     }
 
     /// out = M x on the state rows (the algebraic rows of M are zero).

@@ -19,6 +19,7 @@ pub mod integrator;
 pub mod linear;
 pub mod plan;
 pub mod recording;
+pub mod static_lu;
 pub mod trbdf2;
 pub mod triggers;
 

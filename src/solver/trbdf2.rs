@@ -4,7 +4,7 @@
 //! three derivative samples and filtered through W (Shampine's device for stiff components).
 //! A one-step method restarts cleanly at events: nothing from before the event is reused.
 
-use super::linear::{FactorError, NewtonMatrix};
+use super::linear::{FactorError, Factored, NewtonMatrix};
 use crate::system::{EvalError, System, Workspace};
 
 pub const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
@@ -69,6 +69,9 @@ pub struct Stats {
     /// Refreshes of the bodies' Jacobian columns alone (`Stepper::stage`).
     pub motion_jacobians: u64,
     pub factorizations: u64,
+    /// Factorisations that searched for their pivots; the others reused the last pivot sequence
+    /// (`static_lu`).
+    pub pivoting_factorizations: u64,
     /// Calls of f(t, y) by the stepper (Newton iterations, Jacobian columns).
     pub rhs_evaluations: u64,
     /// Evaluations of the components' phases, all purposes (f, algebraic Newton, outputs, events).
@@ -307,8 +310,9 @@ impl<'a> Stepper<'a> {
     fn factor(&mut self, h: f64) -> Result<(), StepFailure> {
         let close = (h / self.factored_h - 1.0).abs() <= self.newton.refactor_above;
         if !close {
-            self.w.factor(D * h, &self.jac).map_err(|e| StepFailure::factorisation(self.sys, h, e))?;
+            let how = self.w.factor(D * h, &self.jac).map_err(|e| StepFailure::factorisation(self.sys, h, e))?;
             self.stats.factorizations += 1;
+            self.stats.pivoting_factorizations += u64::from(how == Factored::Pivoted);
             self.factored_h = h;
         }
         Ok(())
