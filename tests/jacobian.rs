@@ -589,3 +589,39 @@ fn motion_columns_refresh_equals_the_full_jacobian_there() {
     }
     assert_eq!(checked, 2 * 78, "two columns per body (75 cars, 3 locomotives)");
 }
+
+/// The DAE's colouring: no row holds two columns of one colour, and on every model it takes no
+/// more colours than its densest row has entries plus two (the bound is the densest row; largest
+/// first reaches it on the ECP trains and the rack, where natural order took one more).
+#[test]
+fn dae_colouring_is_valid_and_near_its_lower_bound() {
+    for Case { name, sys, .. } in cases() {
+        let cols = sys.patterns().dae_columns();
+        let colours = sys.patterns().dae_colours();
+        let mut colour_of = vec![usize::MAX; cols.len()];
+        for (c, group) in colours.iter().enumerate() {
+            for &j in group {
+                assert_eq!(colour_of[j], usize::MAX, "{name}: column {j} in two colours");
+                colour_of[j] = c;
+            }
+        }
+        assert!(colour_of.iter().all(|&c| c != usize::MAX), "{name}: a column without a colour");
+        let mut row_entries: Vec<Vec<usize>> = vec![Vec::new(); cols.len()];
+        for (j, rows) in cols.iter().enumerate() {
+            for &r in rows {
+                row_entries[r].push(colour_of[j]);
+            }
+        }
+        for (r, used) in row_entries.iter_mut().enumerate() {
+            let n = used.len();
+            used.sort_unstable();
+            used.dedup();
+            assert_eq!(used.len(), n, "{name}: row {r} has two columns of one colour");
+        }
+        let densest = row_entries.iter().map(Vec::len).max().unwrap_or(0);
+        assert!(colours.len() <= densest + 2, "{name}: {} colours, densest row {densest}", colours.len());
+        if name.contains("ecp") || name.contains("s4200") {
+            assert_eq!(colours.len(), densest, "{name}");
+        }
+    }
+}

@@ -178,21 +178,45 @@ fn mass_matrix(
     (mass, identity)
 }
 
-/// Greedy colouring of columns so that no row has two columns of one colour: each column takes
-/// the smallest colour none of its rows has yet.
+/// Greedy colouring of columns so that no row has two columns of one colour, largest first:
+/// columns in order of how many other columns share a row with them, each taking the smallest
+/// colour none of its rows has yet. The order matters: in natural order the ECP models took 13
+/// colours where their densest rows (12 entries) bound it below by 12, and largest first reaches
+/// 12 (Welsh and Powell 1967; Coleman and Moré 1983 for the Jacobian's column groups).
 fn colour(cols: &[Vec<usize>], n_rows_hint: usize) -> Vec<Vec<usize>> {
     colour_columns(cols, n_rows_hint, |_| true)
 }
 
 /// [`colour`] of the columns `keep` selects only (the others are in no colour): the stepper's
-/// refresh of the bodies' columns alone.
+/// refresh of the bodies' columns alone. Each colour's columns are in ascending order.
 pub fn colour_columns(cols: &[Vec<usize>], n_rows_hint: usize, keep: impl Fn(usize) -> bool) -> Vec<Vec<usize>> {
     let n_rows = cols.iter().flat_map(|c| c.iter()).copied().max().map(|m| m + 1).unwrap_or(0).max(n_rows_hint);
+    let mut row_columns: Vec<Vec<usize>> = vec![Vec::new(); n_rows];
+    for (j, rows) in cols.iter().enumerate().filter(|&(j, _)| keep(j)) {
+        for &r in rows {
+            row_columns[r].push(j);
+        }
+    }
+    // How many other kept columns share a row with each kept column.
+    let mut seen = vec![usize::MAX; cols.len()];
+    let mut order: Vec<(usize, usize)> = Vec::new();
+    for (j, rows) in cols.iter().enumerate().filter(|&(j, _)| keep(j)) {
+        let mut degree = 0;
+        for &k in rows.iter().flat_map(|&r| &row_columns[r]) {
+            if seen[k] != j {
+                seen[k] = j;
+                degree += 1;
+            }
+        }
+        order.push((j, degree));
+    }
+    order.sort_by_key(|&(j, degree)| (std::cmp::Reverse(degree), j));
     let mut row_colours: Vec<Vec<usize>> = vec![Vec::new(); n_rows];
     let mut groups: Vec<Vec<usize>> = Vec::new();
     // `forbidden_for[c] == j + 1`: colour c is taken in a row of column j.
     let mut forbidden_for: Vec<usize> = Vec::new();
-    for (j, rows) in cols.iter().enumerate().filter(|&(j, _)| keep(j)) {
+    for &(j, _) in &order {
+        let rows = &cols[j];
         for &r in rows {
             for &c in &row_colours[r] {
                 forbidden_for[c] = j + 1;
@@ -208,5 +232,6 @@ pub fn colour_columns(cols: &[Vec<usize>], n_rows_hint: usize, keep: impl Fn(usi
             row_colours[r].push(c);
         }
     }
+    groups.iter_mut().for_each(|g| g.sort_unstable());
     groups
 }
