@@ -45,6 +45,8 @@ pub struct StaticLu {
     /// may run: L is lower triangular).
     upper: Triangle,
     diagonal: Vec<f64>,
+    /// 1 / diagonal: the backward sweep multiplies (a division's latency was on its critical path).
+    inverse_diagonal: Vec<f64>,
     /// Dense scratch column, zero between uses.
     work: Vec<f64>,
 }
@@ -97,6 +99,7 @@ impl StaticLu {
             row_position,
             lower,
             upper,
+            inverse_diagonal: diagonal.iter().map(|d| 1.0 / d).collect(),
             diagonal,
             work: vec![0.0; n],
         }
@@ -135,6 +138,7 @@ impl StaticLu {
                 return false;
             }
             self.diagonal[k] = pivot;
+            self.inverse_diagonal[k] = 1.0 / pivot;
             for p in start..end {
                 let r = self.lower.idx[p];
                 self.lower.val[p] = x[r] / pivot;
@@ -160,7 +164,7 @@ impl StaticLu {
             }
         }
         for k in (0..w.len()).rev() {
-            let wk = w[k] / self.diagonal[k];
+            let wk = w[k] * self.inverse_diagonal[k];
             w[k] = wk;
             if wk != 0.0 {
                 let (rows, vals) = self.upper.column(k);

@@ -92,12 +92,18 @@ const DEFAULT_SMOOTHING: f64 = 0.05;
 /// Two-point Gauss abscissae on [0, 1].
 const GAUSS: [f64; 2] = [0.5 - 0.288_675_134_594_812_9, 0.5 + 0.288_675_134_594_812_9];
 
+/// Above this Reynolds number the turbulent correlation 0.13977 Re^-0.11781 is below its floor
+/// of 0.04 (it crosses it near Re = 41 000), so the floor is returned without the power.
+const FRICTION_FLOOR_RE: f64 = 41_500.0;
+
 /// Darcy friction factor of the brake-pipe model (see the module docs), Re >= 0.
 pub fn darcy_friction_factor(re: f64) -> f64 {
     if re <= 2000.0 {
         64.0 / re
     } else if re <= 4000.0 {
         0.000137 * re.powf(0.717)
+    } else if re >= FRICTION_FLOOR_RE {
+        0.04
     } else {
         (0.13977 * re.powf(-0.11781)).max(0.04)
     }
@@ -487,5 +493,7 @@ mod tests {
         }
         let a = darcy_friction_factor(41_500.0);
         assert!((a - 0.04).abs() < 1e-12);
+        // The floor's shortcut returns what the correlation and its floor give.
+        assert!(0.13977 * FRICTION_FLOOR_RE.powf(-0.11781) <= 0.04);
     }
 }
