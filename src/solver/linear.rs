@@ -32,6 +32,11 @@ pub struct NewtonMatrix {
     mat: SparseColMat<usize, f64>,
     /// Mass-matrix value at each stored entry, in storage order.
     mass_vals: Vec<f64>,
+    /// Per state row: whether its mass row is the unit row (most are) ...
+    unit_mass_row: Vec<bool>,
+    /// ... and the mass matrix's entries on the other rows (the brake pipe's consistent
+    /// finite-element mass), as (row, column, value) in the pattern's order.
+    other_mass: Vec<(u32, u32, f64)>,
     /// Whether each stored entry is on an algebraic row.
     algebraic: Vec<bool>,
     /// The fill-reducing column order and its inverse, computed once.
@@ -78,8 +83,19 @@ impl NewtonMatrix {
             }
         }
         let mut mass_vals = vec![0.0; algebraic.len()];
+        let mut entries_in_row = vec![0usize; n_y];
         for &(r, c, v) in sys.patterns().mass() {
             mass_vals[pos[&(r, c)]] += v;
+            entries_in_row[r] += 1;
+        }
+        let mut unit_mass_row = vec![false; n_y];
+        let mut other_mass = Vec::new();
+        for &(r, c, v) in sys.patterns().mass() {
+            if entries_in_row[r] == 1 && r == c && v == 1.0 {
+                unit_mass_row[r] = true;
+            } else {
+                other_mass.push((r as u32, c as u32, v));
+            }
         }
         // Simplicial (left-looking, partial pivoting) rather than supernodal: on the 50-car rack
         // and the 75-car train the supernodal factorisation took about twice as long (few, small
@@ -96,6 +112,8 @@ impl NewtonMatrix {
         Ok(NewtonMatrix {
             mat,
             mass_vals,
+            unit_mass_row,
+            other_mass,
             algebraic,
             col_perm,
             col_perm_inv,
@@ -219,9 +237,11 @@ impl NewtonMatrix {
         if sys.patterns().mass_is_identity() {
             out[..n_y].copy_from_slice(&x[..n_y]);
         } else {
-            out[..n_y].iter_mut().for_each(|v| *v = 0.0);
-            for &(r, c, v) in sys.patterns().mass() {
-                out[r] += v * x[c];
+            for ((o, &xi), &unit) in out[..n_y].iter_mut().zip(&x[..n_y]).zip(&self.unit_mass_row) {
+                *o = if unit { xi } else { 0.0 };
+            }
+            for &(r, c, v) in &self.other_mass {
+                out[r as usize] += v * x[c as usize];
             }
         }
         out[n_y..].iter_mut().for_each(|v| *v = 0.0);
