@@ -3,7 +3,14 @@
 //! the coupler nodes are solved by their block Newton inside the evaluation). Linear scaling
 //! would make the 300-car evaluation 4 times the 75-car one; the README ("Where the cost went")
 //! gives the measured ratio and why it is more (the train's data outgrows the core's caches).
+//!
+//! Group `newton_matrix`: the stage Newton's linear algebra on the 75- and 300-car trains at their
+//! initial state, W = M - c J with the coloured Jacobian there: a refactorisation on the kept
+//! pivot sequence (`static_lu`, what nearly every factorisation is), one solve, and for comparison
+//! a factorisation that searches for its pivots (faer's LU with partial pivoting, on the COLAMD
+//! order computed once), which every factorisation was before.
 //! Run: `cargo bench --bench evaluation`.
+use consist::solver::linear::NewtonMatrix;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
 
@@ -24,5 +31,46 @@ fn evaluation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evaluation);
+fn newton_matrix(c: &mut Criterion) {
+    let mut g = c.benchmark_group("newton_matrix");
+    for cars in [75, 300] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("train_{cars}_ecp.yaml"));
+        let (_, sys) = consist::load_system(&path).unwrap();
+        let mut ws = sys.workspace();
+        let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+        let x = sys.dae_unknowns(&ws, &y);
+        let mut f0 = vec![0.0; x.len()];
+        sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
+        let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
+        sys.dae_jacobian(&mut ws, 0.0, &x, &d, &f0, &mut jac).unwrap();
+        // A stage's c = (γ/2) h at h = 10 ms; alternated so that every call factorises anew.
+        let c = 0.29 * 1e-2;
+        let mut w = NewtonMatrix::new(&sys).unwrap();
+        w.factor(c, &jac).unwrap();
+        let mut k = 0u64;
+        g.bench_function(format!("train_{cars}_ecp_refactorisation"), |b| {
+            b.iter(|| {
+                k += 1;
+                w.factor(c * (1.0 + 1e-3 * (k % 2) as f64), &jac).unwrap()
+            })
+        });
+        let mut rhs = f0.clone();
+        g.bench_function(format!("train_{cars}_ecp_solve"), |b| {
+            b.iter(|| {
+                rhs.copy_from_slice(&f0);
+                w.solve(&mut rhs)
+            })
+        });
+        g.bench_function(format!("train_{cars}_ecp_pivoting_factorisation"), |b| {
+            b.iter(|| {
+                w.forget_pivots();
+                w.factor(c, &jac).unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluation, newton_matrix);
 criterion_main!(benches);

@@ -625,3 +625,41 @@ fn dae_colouring_is_valid_and_near_its_lower_bound() {
         }
     }
 }
+
+/// The Newton matrix refactorised on a kept pivot sequence solves as the same matrix factorised
+/// with a fresh pivot search does, on every model: W at one step size, then refactorised at
+/// another (what the stepper does after an h change), against a pivoting factorisation at that
+/// step size. The two solutions agree to round-off against the solution's size.
+#[test]
+fn refactorised_newton_matrix_solves_as_a_pivoting_one() {
+    use consist::solver::linear::{Factored, NewtonMatrix};
+    let (cases, mut refactorised) = (cases(), 0);
+    let n_models = cases.len();
+    for Case { name, sys, .. } in cases {
+        let mut ws = sys.workspace();
+        let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+        let x = sys.dae_unknowns(&ws, &y);
+        let mut f0 = vec![0.0; x.len()];
+        sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
+        let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
+        sys.dae_jacobian(&mut ws, 0.0, &x, &d, &f0, &mut jac).unwrap();
+        let mut w = NewtonMatrix::new(&sys).unwrap();
+        assert_eq!(w.factor(0.29e-3, &jac).unwrap(), Factored::Pivoted, "{name}: the first factorisation pivots");
+        let how = w.factor(0.29e-2, &jac).unwrap();
+        refactorised += usize::from(how == Factored::Refactored);
+        // A right side with every row non-zero, of the residual's scale.
+        let b: Vec<f64> = f0.iter().enumerate().map(|(i, v)| v + 1e-3 * (1.0 + (i as f64).sin())).collect();
+        let mut kept = b.clone();
+        w.solve(&mut kept);
+        w.forget_pivots();
+        assert_eq!(w.factor(0.29e-2, &jac).unwrap(), Factored::Pivoted, "{name}");
+        let mut fresh = b.clone();
+        w.solve(&mut fresh);
+        let size = fresh.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let diff = kept.iter().zip(&fresh).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(diff <= 1e-9 * size, "{name} ({how:?}): solutions differ by {diff:e}, size {size:e}");
+    }
+    // The step size's change keeps the pivots acceptable on most models (else nothing was tested).
+    assert!(2 * refactorised > n_models, "{refactorised} of {n_models} refactorised");
+}

@@ -157,6 +157,13 @@ impl NewtonMatrix {
         self.factor_pivoting()
     }
 
+    /// Drops the pivot sequence in hand: the next factorisation searches for its pivots again
+    /// (for benchmarks and tests that compare the two ways).
+    pub fn forget_pivots(&mut self) {
+        self.factors = None;
+        self.factored = false;
+    }
+
     /// A factorisation that searches for its pivots (faer's), whose sequence the next
     /// factorisations reuse.
     fn factor_pivoting(&mut self) -> Result<Factored, FactorError> {
