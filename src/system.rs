@@ -13,7 +13,7 @@ mod parts;
 
 pub use parts::{Algebraic, AlgebraicBlock, Components, Discrete, Net, Nets, Outputs, Patterns, PatternsMut, States};
 
-use crate::components::{Component, Ctx, EventIo, Io};
+use crate::components::{Component, Ctx, EventIo, Io, PortKind, PortRole};
 use nalgebra::DMatrix;
 use parts::Phases;
 
@@ -43,6 +43,10 @@ pub struct System {
     algebraic: Algebraic,
     patterns: Patterns,
     phases: Phases,
+    /// The phases restricted to the mechanical components, for the Jacobian columns of the car
+    /// bodies' positions and velocities (`motion_jacobian_columns`); `None` when a row those
+    /// columns reach is not the mechanics' alone.
+    motion_phases: Option<Phases>,
 }
 
 /// Where the algebraic Newton-Raphson starts from: the unknowns, for blocks of mechanical nodes
@@ -134,7 +138,70 @@ impl System {
         patterns: Patterns,
     ) -> System {
         let phases = Phases::new(&components, &outputs);
-        System { name, components, nets, states, discrete, outputs, algebraic, patterns, phases }
+        let mut sys = System {
+            name,
+            components,
+            nets,
+            states,
+            discrete,
+            outputs,
+            algebraic,
+            patterns,
+            phases,
+            motion_phases: None,
+        };
+        sys.motion_phases = sys.mechanical_phases();
+        sys
+    }
+
+    /// The phases of the mechanical components alone (those with a port on a mechanical net),
+    /// provided that every row the motion unknowns' Jacobian columns reach is computed by them: a
+    /// state of a kept component, every flow into whose ports comes from kept components, or the
+    /// balance of a mechanical junction. Every owner still sets its potentials. Then an evaluation
+    /// of the kept components gives every entry of those columns, the other rows being left as
+    /// they were. `None` when a reached row is not the mechanics' alone.
+    fn mechanical_phases(&self) -> Option<Phases> {
+        let comps = &self.components;
+        let net_of = |c: usize| comps.slots(c).port_net.iter().map(|&n| n as usize);
+        let kept: Vec<bool> =
+            (0..comps.len()).map(|c| net_of(c).any(|n| self.nets.get(n).kind() == PortKind::Mechanical)).collect();
+        let role = |c: usize, p: usize| {
+            let kind = comps.declaration(c);
+            match kind.ports.get(p) {
+                Some(port) => port.role,
+                None => kind.repeated_ports[(p - kind.ports.len()) % kind.repeated_ports.len()].role,
+            }
+        };
+        // Every component that puts a flow into net n is kept.
+        let flows_kept =
+            |n: usize| self.nets.get(n).members().iter().all(|&(c, p)| kept[c] || role(c, p) != PortRole::Flow);
+        let n_y = self.n_states();
+        let mut owner_of_state = vec![usize::MAX; n_y];
+        for c in 0..comps.len() {
+            let first = comps.layout(c).state_offset;
+            let n = comps.declaration(c).n_states(comps.get(c).repeats());
+            owner_of_state[first..first + n].iter_mut().for_each(|o| *o = c);
+        }
+        let row_is_mechanical = |r: usize| {
+            if r < n_y {
+                let c = owner_of_state[r];
+                c != usize::MAX && kept[c] && net_of(c).all(flows_kept)
+            } else {
+                let net = self.algebraic.net(self.algebraic.dae_z()[r - n_y]);
+                self.nets.get(net).kind() == PortKind::Mechanical && flows_kept(net)
+            }
+        };
+        let motion = self.motion_unknowns();
+        let columns = self.patterns.dae_columns();
+        let mut reached = (0..columns.len()).filter(|&j| motion[j]).flat_map(|j| columns[j].iter().copied()).peekable();
+        let closed = reached.peek().is_some() && reached.all(row_is_mechanical);
+        closed.then(|| self.phases.restricted(|c| kept[c]))
+    }
+
+    /// Whether the car bodies' Jacobian columns are refreshed by the mechanical components alone
+    /// (`mechanical_phases`).
+    pub fn has_mechanical_phases(&self) -> bool {
+        self.motion_phases.is_some()
     }
 
     /// The model's name.
@@ -600,6 +667,19 @@ impl System {
         d: &[f64],
         out: Option<&mut [f64]>,
     ) -> Result<(), EvalError> {
+        self.evaluate_phases_at(ws, t, x, d, out, &self.phases)
+    }
+
+    /// [`System::evaluate_at`] running `phases` (all of them, or the mechanical ones).
+    fn evaluate_phases_at(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        d: &[f64],
+        out: Option<&mut [f64]>,
+        phases: &Phases,
+    ) -> Result<(), EvalError> {
         let n_y = self.n_states();
         let (y, z) = x.split_at(n_y);
         for (k, &zk) in self.algebraic.dae_z().iter().enumerate() {
@@ -617,7 +697,7 @@ impl System {
         {
             let Workspace { pot, net_flow, res, .. } = ws;
             let mut ctx = Ctx { t, y, d, pot, net_flow, res, dydt: &mut [] };
-            self.run_phase(&mut ctx, &self.phases.owners, |c, io| c.potentials(io));
+            self.run_phase(&mut ctx, &phases.owners, |c, io| c.potentials(io));
         }
         for &b in self.algebraic.blocks_in_f() {
             if let Err(e) = self.solve_block(ws, b, t, y, d) {
@@ -630,14 +710,14 @@ impl System {
             let Workspace { pot, net_flow, res, .. } = ws;
             net_flow.iter_mut().for_each(|v| *v = 0.0);
             let mut ctx = Ctx { t, y, d, pot, net_flow, res, dydt: dy };
-            self.run_phase(&mut ctx, &self.phases.residuals, |c, io| c.residuals(io));
-            self.run_phase(&mut ctx, &self.phases.flows, |c, io| c.flows(io));
+            self.run_phase(&mut ctx, &phases.residuals, |c, io| c.residuals(io));
+            self.run_phase(&mut ctx, &phases.flows, |c, io| c.flows(io));
             let n_comp_res = self.algebraic.n_component_rows();
             for (j, &net) in self.algebraic.junctions().iter().enumerate() {
                 ctx.res[n_comp_res + j] = ctx.net_flow[net];
             }
             if has_out {
-                self.run_phase(&mut ctx, &self.phases.derivatives, |c, io| c.derivatives(io));
+                self.run_phase(&mut ctx, &phases.derivatives, |c, io| c.derivatives(io));
                 for (gk, &z) in g.iter_mut().zip(self.algebraic.dae_z()) {
                     *gk = ctx.res[self.algebraic.row(z)];
                 }
@@ -679,6 +759,32 @@ impl System {
         let probe = |j: usize, v: f64| self.dae_probe(j, v);
         coloured_differences(ws, x, f0, columns, colours, probe, values, |ws, xp, fp| {
             self.dae_residual(ws, t, xp, d, fp)
+        })
+    }
+
+    /// [`System::dae_jacobian_columns`] for a colouring of the car bodies' positions and
+    /// velocities (`motion_unknowns`): each probe evaluates the mechanical components only, when
+    /// the system's structure allows it (`mechanical_phases`), about a third of a whole evaluation
+    /// on the ECP trains. The entries are those of the whole evaluation: the rows these columns
+    /// reach are computed by the same components from the same potentials.
+    #[allow(clippy::too_many_arguments)]
+    pub fn motion_jacobian_columns(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        d: &[f64],
+        f0: &[f64],
+        values: &mut [Vec<f64>],
+        colours: &[Vec<usize>],
+    ) -> Result<(), EvalError> {
+        let Some(phases) = &self.motion_phases else {
+            return self.dae_jacobian_columns(ws, t, x, d, f0, values, colours);
+        };
+        let columns = self.patterns.dae_columns();
+        let probe = |j: usize, v: f64| self.dae_probe(j, v);
+        coloured_differences(ws, x, f0, columns, colours, probe, values, |ws, xp, fp| {
+            self.evaluate_phases_at(ws, t, xp, d, Some(fp), phases)
         })
     }
 

@@ -573,21 +573,33 @@ fn motion_columns_refresh_equals_the_full_jacobian_there() {
     let motion = sys.motion_unknowns();
     let colours = consist::compiler::colour_columns(columns, x.len(), |j| motion[j]);
     assert!(colours.len() < sys.patterns().dae_colours().len(), "{} colours", colours.len());
-    let mut part: Vec<Vec<f64>> = columns.iter().map(|c| vec![f64::NAN; c.len()]).collect();
-    sys.dae_jacobian_columns(&mut ws, 0.0, &x, &d, &f0, &mut part, &colours).unwrap();
-    let mut checked = 0;
-    for (j, (a, b)) in full.iter().zip(&part).enumerate() {
-        if motion[j] {
-            let norm = a.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
-            for (va, vb) in a.iter().zip(b) {
-                assert!((va - vb).abs() <= 1e-9 * norm, "column {j} `{}`: {va} against {vb}", sys.unknown_name(j));
-            }
-            checked += 1;
+    // Both ways: every component evaluated, and the mechanical ones alone (what the stepper uses).
+    assert!(sys.has_mechanical_phases(), "the train's motion columns reach the mechanics' rows only");
+    for mechanical_only in [false, true] {
+        let mut part: Vec<Vec<f64>> = columns.iter().map(|c| vec![f64::NAN; c.len()]).collect();
+        if mechanical_only {
+            sys.motion_jacobian_columns(&mut ws, 0.0, &x, &d, &f0, &mut part, &colours).unwrap();
         } else {
-            assert!(b.iter().all(|v| v.is_nan()), "column {j} `{}` was touched", sys.unknown_name(j));
+            sys.dae_jacobian_columns(&mut ws, 0.0, &x, &d, &f0, &mut part, &colours).unwrap();
         }
+        let mut checked = 0;
+        for (j, (a, b)) in full.iter().zip(&part).enumerate() {
+            if motion[j] {
+                let norm = a.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
+                for (va, vb) in a.iter().zip(b) {
+                    assert!(
+                        (va - vb).abs() <= 1e-9 * norm,
+                        "column {j} `{}` (mechanical only: {mechanical_only}): {va} against {vb}",
+                        sys.unknown_name(j)
+                    );
+                }
+                checked += 1;
+            } else {
+                assert!(b.iter().all(|v| v.is_nan()), "column {j} `{}` was touched", sys.unknown_name(j));
+            }
+        }
+        assert_eq!(checked, 2 * 78, "two columns per body (75 cars, 3 locomotives)");
     }
-    assert_eq!(checked, 2 * 78, "two columns per body (75 cars, 3 locomotives)");
 }
 
 /// The DAE's colouring: no row holds two columns of one colour, and on every model it takes no

@@ -361,7 +361,7 @@ impl<'a> Stepper<'a> {
                 if self.motion[worst] && !motion_refreshed && !self.motion_colours.is_empty() {
                     let colours = &self.motion_colours;
                     self.sys
-                        .dae_jacobian_columns(&mut self.ws, t, x, d, &f0, &mut self.jac, colours)
+                        .motion_jacobian_columns(&mut self.ws, t, x, d, &f0, &mut self.jac, colours)
                         .map_err(StepFailure::Eval)?;
                     self.stats.motion_jacobians += 1;
                     self.stats.rhs_evaluations += colours.len() as u64;

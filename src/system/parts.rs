@@ -508,6 +508,21 @@ pub(super) struct Phases {
 }
 
 impl Phases {
+    /// These phases with only the components `keep` selects in the residual, flow and derivative
+    /// phases; every owner still sets its potentials (cheap, and it keeps the potentials the
+    /// kept components read current).
+    pub(super) fn restricted(&self, keep: impl Fn(usize) -> bool) -> Phases {
+        let filter = |list: &[usize]| list.iter().copied().filter(|&c| keep(c)).collect();
+        Phases {
+            owners: self.owners.clone(),
+            residuals: filter(&self.residuals),
+            flows: filter(&self.flows),
+            derivatives: filter(&self.derivatives),
+            discrete: Vec::new(),
+            outputs: Vec::new(),
+        }
+    }
+
     pub(super) fn new(components: &Components, outputs: &Outputs) -> Self {
         let all = 0..components.len();
         let c = |c: usize| components.get(c);
