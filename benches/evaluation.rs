@@ -14,15 +14,22 @@ use consist::solver::linear::NewtonMatrix;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
 
+/// The ECP train of `cars` cars at its initial state: the system, a workspace with the algebraic
+/// unknowns solved there, the DAE's unknowns x and the discrete states.
+fn initial_train(cars: usize) -> (consist::system::System, consist::system::Workspace, Vec<f64>, Vec<f64>) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("train_{cars}_ecp.yaml"));
+    let (_, sys) = consist::load_system(&path).unwrap();
+    let mut ws = sys.workspace();
+    let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+    sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+    let x = sys.dae_unknowns(&ws, &y);
+    (sys, ws, x, d)
+}
+
 fn evaluation(c: &mut Criterion) {
     let mut g = c.benchmark_group("evaluation");
     for cars in [25, 75, 150, 300] {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("train_{cars}_ecp.yaml"));
-        let (_, sys) = consist::load_system(&path).unwrap();
-        let mut ws = sys.workspace();
-        let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
-        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
-        let x = sys.dae_unknowns(&ws, &y);
+        let (sys, mut ws, x, d) = initial_train(cars);
         let mut out = vec![0.0; x.len()];
         g.bench_function(format!("train_{cars}_ecp_residual"), |b| {
             b.iter(|| sys.dae_residual(&mut ws, 0.0, &x, &d, &mut out).unwrap())
@@ -34,12 +41,7 @@ fn evaluation(c: &mut Criterion) {
 fn newton_matrix(c: &mut Criterion) {
     let mut g = c.benchmark_group("newton_matrix");
     for cars in [75, 300] {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("train_{cars}_ecp.yaml"));
-        let (_, sys) = consist::load_system(&path).unwrap();
-        let mut ws = sys.workspace();
-        let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
-        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
-        let x = sys.dae_unknowns(&ws, &y);
+        let (sys, mut ws, x, d) = initial_train(cars);
         let mut f0 = vec![0.0; x.len()];
         sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
         let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();

@@ -649,7 +649,21 @@ impl System {
         d: &[f64],
         out: &mut [f64],
     ) -> Result<(), EvalError> {
-        self.evaluate_at(ws, t, x, d, Some(out))?;
+        self.dae_residual_by(ws, t, x, d, out, &self.phases)
+    }
+
+    /// [`System::dae_residual`] as `phases` evaluate it (rows no component of theirs computes
+    /// keep what `out` held).
+    fn dae_residual_by(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        d: &[f64],
+        out: &mut [f64],
+        phases: &Phases,
+    ) -> Result<(), EvalError> {
+        self.evaluate_phases_at(ws, t, x, d, Some(out), phases)?;
         if let Some(k) = out.iter().position(|v| !v.is_finite()) {
             return Err(EvalError::NotFinite(self.unknown_name(k)));
         }
@@ -755,18 +769,14 @@ impl System {
         values: &mut [Vec<f64>],
         colours: &[Vec<usize>],
     ) -> Result<(), EvalError> {
-        let columns = self.patterns.dae_columns();
-        let probe = |j: usize, v: f64| self.dae_probe(j, v);
-        coloured_differences(ws, x, f0, columns, colours, probe, values, |ws, xp, fp| {
-            self.dae_residual(ws, t, xp, d, fp)
-        })
+        self.jacobian_columns_by(ws, t, x, d, f0, values, colours, &self.phases)
     }
 
     /// [`System::dae_jacobian_columns`] for a colouring of the car bodies' positions and
     /// velocities (`motion_unknowns`): each probe evaluates the mechanical components only, when
-    /// the system's structure allows it (`mechanical_phases`), about a third of a whole evaluation
-    /// on the ECP trains. The entries are those of the whole evaluation: the rows these columns
-    /// reach are computed by the same components from the same potentials.
+    /// the system's structure allows it (`mechanical_phases`), about half the work of a whole
+    /// evaluation on the ECP trains. The entries are those of the whole evaluation: the rows these
+    /// columns reach are computed by the same components from the same potentials.
     #[allow(clippy::too_many_arguments)]
     pub fn motion_jacobian_columns(
         &self,
@@ -778,13 +788,27 @@ impl System {
         values: &mut [Vec<f64>],
         colours: &[Vec<usize>],
     ) -> Result<(), EvalError> {
-        let Some(phases) = &self.motion_phases else {
-            return self.dae_jacobian_columns(ws, t, x, d, f0, values, colours);
-        };
+        let phases = self.motion_phases.as_ref().unwrap_or(&self.phases);
+        self.jacobian_columns_by(ws, t, x, d, f0, values, colours, phases)
+    }
+
+    /// The coloured differences of the DAE residual as `phases` evaluate it.
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian_columns_by(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        x: &[f64],
+        d: &[f64],
+        f0: &[f64],
+        values: &mut [Vec<f64>],
+        colours: &[Vec<usize>],
+        phases: &Phases,
+    ) -> Result<(), EvalError> {
         let columns = self.patterns.dae_columns();
         let probe = |j: usize, v: f64| self.dae_probe(j, v);
         coloured_differences(ws, x, f0, columns, colours, probe, values, |ws, xp, fp| {
-            self.evaluate_phases_at(ws, t, xp, d, Some(fp), phases)
+            self.dae_residual_by(ws, t, xp, d, fp, phases)
         })
     }
 

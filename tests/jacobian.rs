@@ -553,6 +553,28 @@ fn dae_comparison_detects_a_missing_pattern_entry_and_a_bad_colouring() {
     assert!(w.e_in > 0.1, "mixed columns must show up: {w:?}");
 }
 
+/// A system's DAE at its initial state: the workspace after the evaluation there, x, the
+/// discrete states, the residual and the coloured Jacobian.
+struct InitialPoint {
+    ws: consist::system::Workspace,
+    x: Vec<f64>,
+    d: Vec<f64>,
+    f0: Vec<f64>,
+    jacobian: Vec<Vec<f64>>,
+}
+
+fn initial_point(sys: &System) -> InitialPoint {
+    let mut ws = sys.workspace();
+    let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+    sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+    let x = sys.dae_unknowns(&ws, &y);
+    let mut f0 = vec![0.0; x.len()];
+    sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
+    let mut jacobian: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
+    sys.dae_jacobian(&mut ws, 0.0, &x, &d, &f0, &mut jacobian).unwrap();
+    InitialPoint { ws, x, d, f0, jacobian }
+}
+
 /// The stepper's refresh of the bodies' columns alone (`System::dae_jacobian_columns` with a
 /// colouring of `System::motion_unknowns`' columns) gives those columns as the full coloured
 /// Jacobian does, and leaves the others as they were, on the 75-car ECP train at y0 with its
@@ -561,15 +583,8 @@ fn dae_comparison_detects_a_missing_pattern_entry_and_a_bad_colouring() {
 fn motion_columns_refresh_equals_the_full_jacobian_there() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/train_75_ecp.yaml");
     let (_, sys) = consist::load_system(&path).unwrap();
-    let mut ws = sys.workspace();
-    let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
-    sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
-    let x = sys.dae_unknowns(&ws, &y);
-    let mut f0 = vec![0.0; x.len()];
-    sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
+    let InitialPoint { mut ws, x, d, f0, jacobian: full } = initial_point(&sys);
     let columns = sys.patterns().dae_columns();
-    let mut full: Vec<Vec<f64>> = columns.iter().map(|c| vec![0.0; c.len()]).collect();
-    sys.dae_jacobian(&mut ws, 0.0, &x, &d, &f0, &mut full).unwrap();
     let motion = sys.motion_unknowns();
     let colours = consist::compiler::colour_columns(columns, x.len(), |j| motion[j]);
     assert!(colours.len() < sys.patterns().dae_colours().len(), "{} colours", colours.len());
@@ -648,14 +663,7 @@ fn refactorised_newton_matrix_solves_as_a_pivoting_one() {
     let (cases, mut refactorised) = (cases(), 0);
     let n_models = cases.len();
     for Case { name, sys, .. } in cases {
-        let mut ws = sys.workspace();
-        let (y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
-        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
-        let x = sys.dae_unknowns(&ws, &y);
-        let mut f0 = vec![0.0; x.len()];
-        sys.dae_residual(&mut ws, 0.0, &x, &d, &mut f0).unwrap();
-        let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
-        sys.dae_jacobian(&mut ws, 0.0, &x, &d, &f0, &mut jac).unwrap();
+        let InitialPoint { f0, jacobian: jac, .. } = initial_point(&sys);
         let mut w = NewtonMatrix::new(&sys).unwrap();
         assert_eq!(w.factor(0.29e-3, &jac).unwrap(), Factored::Pivoted, "{name}: the first factorisation pivots");
         let how = w.factor(0.29e-2, &jac).unwrap();
