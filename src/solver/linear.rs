@@ -47,9 +47,9 @@ pub struct NewtonMatrix {
     row_perm: Vec<usize>,
     row_perm_inv: Vec<usize>,
     pivot_scratch: MemBuffer,
-    /// The factors in use: the pivoting factorisation's, refactorised since.
+    /// The factors in use: the pivoting factorisation's, refactorised since (`None` before the
+    /// first factorisation and after a failed one).
     factors: Option<StaticLu>,
-    factored: bool,
 }
 
 /// How a factorisation went.
@@ -122,7 +122,6 @@ impl NewtonMatrix {
             row_perm_inv: vec![0; n],
             pivot_scratch,
             factors: None,
-            factored: false,
         })
     }
 
@@ -140,9 +139,9 @@ impl NewtonMatrix {
             }
         }
         if self.mat.val().iter().any(|v| !v.is_finite()) {
+            self.factors = None;
             return Err(FactorError::NonFinite(self.unknowns_where(|v| !v.is_finite())));
         }
-        self.factored = false;
         let columns = Columns {
             col_ptr: self.mat.symbolic().col_ptr(),
             row_idx: self.mat.symbolic().row_idx(),
@@ -150,7 +149,6 @@ impl NewtonMatrix {
         };
         if let Some(lu) = self.factors.as_mut() {
             if lu.refactor(&columns) {
-                self.factored = true;
                 return Ok(Factored::Refactored);
             }
         }
@@ -161,19 +159,19 @@ impl NewtonMatrix {
     /// (for benchmarks and tests that compare the two ways).
     pub fn forget_pivots(&mut self) {
         self.factors = None;
-        self.factored = false;
     }
 
     /// A factorisation that searches for its pivots (faer's), whose sequence the next
     /// factorisations reuse.
     fn factor_pivoting(&mut self) -> Result<Factored, FactorError> {
+        // A refused refactorisation left the factors half overwritten.
+        self.factors = None;
         // faer's LU does not fail on a zero pivot (the solve then returns NaN): an empty row or
         // column, the common singular case (an equation that depends on nothing), is found here.
         let empty = self.empty_lines();
         if !empty.is_empty() {
             return Err(FactorError::Singular { detail: "a row or a column of zeros".into(), empty });
         }
-        self.factors = None;
         let col_perm = PermRef::new_checked(&self.col_perm, &self.col_perm_inv, self.col_perm.len());
         let factored = factorize_simplicial_numeric_lu(
             &mut self.row_perm,
@@ -187,7 +185,6 @@ impl NewtonMatrix {
             return Err(FactorError::Singular { detail: format!("{e:?}"), empty: self.empty_lines() });
         }
         self.factors = Some(StaticLu::from_pivoting(&self.pivoting, &self.row_perm, &self.col_perm));
-        self.factored = true;
         Ok(Factored::Pivoted)
     }
 
@@ -234,8 +231,7 @@ impl NewtonMatrix {
 
     /// Solve W x = b in place.
     pub fn solve(&mut self, b: &mut [f64]) {
-        assert!(self.factored, "factor before solve");
-        self.factors.as_mut().expect("factored").solve(b);
+        self.factors.as_mut().expect("factor before solve").solve(b);
     }
 
     /// out = M x on the state rows (the algebraic rows of M are zero).
