@@ -10,8 +10,10 @@
 
 mod force_balance;
 mod parts;
+mod window;
 
 pub use parts::{Algebraic, AlgebraicBlock, Components, Discrete, Net, Nets, Outputs, Patterns, PatternsMut, States};
+pub use window::Window;
 
 use crate::components::{Component, Ctx, EventIo, Io, PortKind, PortRole};
 use nalgebra::DMatrix;

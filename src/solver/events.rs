@@ -8,6 +8,7 @@
 //! their target a few milliseconds apart cost one restart instead of fifty, and no decision is
 //! more than the window late (a pilot valve needs about 15 ms to act).
 
+use super::multirate::WindowSolution;
 use super::trbdf2::interpolate;
 use crate::system::{EvalError, System, Workspace};
 
@@ -29,17 +30,22 @@ fn crossed_one(a: f64, b: f64) -> bool {
 }
 
 /// A step from (t0, x0) over h, with its stage state and end state (the dense output).
+/// A multirate step's window has its own substeps' dense output.
 pub struct DenseStep<'s> {
     pub t0: f64,
     pub h: f64,
     pub x0: &'s [f64],
     pub xg: &'s [f64],
     pub x1: &'s [f64],
+    pub window: Option<&'s WindowSolution>,
 }
 
 impl DenseStep<'_> {
     pub fn at(&self, theta: f64, out: &mut [f64]) {
         interpolate(self.x0, self.xg, self.x1, theta, out);
+        if let Some(w) = self.window {
+            w.at(self.t0 + theta * self.h, out);
+        }
     }
 }
 

@@ -4,7 +4,8 @@
 //! (`simulate`) records samples and handles the events.
 
 use super::events::{DenseStep, RootFinder};
-use super::trbdf2::{StepFailure, Stepper, Tolerances};
+use super::multirate::{Multirate, Start, WindowFailure, WindowSolution};
+use super::trbdf2::{Step, StepFailure, Stepper, Tolerances};
 use super::Options;
 use crate::error::{Error, Result};
 use crate::system::{EvalError, System};
@@ -50,6 +51,12 @@ pub struct Integrator<'a> {
     last_x0: Vec<f64>,
     last_xg: Vec<f64>,
     last_x1: Vec<f64>,
+    /// Multirate refinement (`multirate.rs`), when the options ask for it and the system has
+    /// bodies; the window's substeps of the last attempt, and of the last accepted step (its dense
+    /// output there).
+    multirate: Option<Multirate>,
+    pending_window: Option<WindowSolution>,
+    last_window: Option<WindowSolution>,
 }
 
 pub(super) fn eval_error(t: f64, e: EvalError) -> Error {
@@ -83,6 +90,7 @@ impl<'a> Integrator<'a> {
         super::events::iterate_discrete(sys, &mut stepper.ws, t0, sys.states().initial(), &mut d)
             .map_err(|m| Error::Solver { t: t0, msg: m })?;
         let x = sys.dae_unknowns(&stepper.ws, sys.states().initial());
+        let multirate = opts.multirate.clone().and_then(|s| Multirate::new(sys, s));
         let mut roots = RootFinder::new(sys);
         roots.reset(sys, &mut stepper.ws, t0, &x, &d).map_err(|e| eval_error(t0, e))?;
         Ok(Integrator {
@@ -102,6 +110,9 @@ impl<'a> Integrator<'a> {
             roots,
             last_t0: t0,
             last_h: 0.0,
+            multirate,
+            pending_window: None,
+            last_window: None,
         })
     }
 
@@ -117,7 +128,14 @@ impl<'a> Integrator<'a> {
     }
 
     fn dense(&self) -> DenseStep<'_> {
-        DenseStep { t0: self.last_t0, h: self.last_h, x0: &self.last_x0, xg: &self.last_xg, x1: &self.last_x1 }
+        DenseStep {
+            t0: self.last_t0,
+            h: self.last_h,
+            x0: &self.last_x0,
+            xg: &self.last_xg,
+            x1: &self.last_x1,
+            window: self.last_window.as_ref(),
+        }
     }
 
     /// The start of the last step.
@@ -145,8 +163,16 @@ impl<'a> Integrator<'a> {
         std::mem::swap(&mut self.last_x0, &mut self.x);
         self.last_xg.copy_from_slice(&step.yg);
         self.last_x1.copy_from_slice(&step.y1);
+        self.last_window = self.pending_window.take();
         let root = {
-            let dense = DenseStep { t0, h: h_used, x0: &self.last_x0, xg: &self.last_xg, x1: &self.last_x1 };
+            let dense = DenseStep {
+                t0,
+                h: h_used,
+                x0: &self.last_x0,
+                xg: &self.last_xg,
+                x1: &self.last_x1,
+                window: self.last_window.as_ref(),
+            };
             self.roots
                 .locate(
                     self.sys,
@@ -183,7 +209,7 @@ impl<'a> Integrator<'a> {
     /// Attempts steps from (t, x), shrinking h until one passes the error test; adapts h for
     /// the next step. Returns the size used, whether it was clipped to the stop time, and the
     /// step.
-    fn accepted_step(&mut self) -> Result<(f64, bool, super::trbdf2::Step)> {
+    fn accepted_step(&mut self) -> Result<(f64, bool, Step)> {
         let t = self.t;
         loop {
             let mut hh = self.h.min(self.opts.h_max);
@@ -191,7 +217,7 @@ impl<'a> Integrator<'a> {
             if clipped {
                 hh = self.t_stop - t;
             }
-            match self.stepper.attempt(t, &self.x, &self.d, hh).map_err(|f| step_error(t, f))? {
+            match self.attempt(t, hh)? {
                 Some(step) if step.err <= 1.0 => {
                     let factor = if step.err == 0.0 { 4.0 } else { (0.9 * step.err.powf(-1.0 / 3.0)).clamp(0.2, 4.0) };
                     // Keep h when the change is small, so the LU can be reused.
@@ -235,6 +261,76 @@ impl<'a> Integrator<'a> {
             if self.h.is_nan() || self.h < self.opts.h_min {
                 return Err(self.collapse_error());
             }
+        }
+    }
+
+    /// One attempt at size h. When its local error fails only at a few bodies and passes
+    /// everywhere else, those bodies are refined by substeps (`multirate.rs`): they take the
+    /// substeps' values, their outside neighbours the substeps' quadrature of their rows, and the
+    /// attempt's error is the rest's.
+    fn attempt(&mut self, t: f64, h: f64) -> Result<Option<Step>> {
+        self.pending_window = None;
+        let step = self.stepper.attempt(t, &self.x, &self.d, h).map_err(|f| step_error(t, f))?;
+        let Some(mr) = self.multirate.as_mut() else { return Ok(step) };
+        let mut step = match step {
+            Some(step) if step.err > 1.0 => step,
+            accepted_or_failed => return Ok(accepted_or_failed),
+        };
+        let errors = self.stepper.weighted_last_error();
+        if !mr.choose(self.sys, &errors) {
+            return Ok(Some(step));
+        }
+        let rest = mr.complement_error(&errors);
+        if rest > 1.0 {
+            step.err = rest;
+            return Ok(Some(step));
+        }
+        mr.set_jacobian(self.stepper.jacobian_block(mr.window_unknowns()));
+        let (f0, newton) = (self.stepper.f_n.clone(), self.stepper.newton_options().clone());
+        let start = Start {
+            t,
+            h,
+            x0: &self.x,
+            xg: &step.yg,
+            x1: &step.y1,
+            f0: &f0,
+            d: &self.d,
+            rtol: self.opts.rtol,
+            atol: self.opts.atol,
+            newton: &newton,
+            h_min: self.opts.h_min,
+        };
+        mr.stats.multirate_steps += 1;
+        let window = match mr.refine(self.sys, &mut self.stepper.ws, &start) {
+            Ok(w) => w,
+            // The substeps collapsed: the attempt fails its error test as it stands.
+            Err(WindowFailure::Collapsed) => return Ok(Some(step)),
+            Err(WindowFailure::Step(f)) => return Err(step_error(t, f)),
+        };
+        let increments =
+            mr.edge_increments(self.sys, &mut self.stepper.ws, &start, &window).map_err(|f| step_error(t, f))?;
+        for (i, increment) in increments {
+            step.y1[i] = self.x[i] + increment;
+        }
+        for (k, &i) in window.unknowns.iter().enumerate() {
+            step.y1[i] = window.at_end[k];
+            step.yg[i] = window.at_stage[k];
+            step.f1[i] = window.f_end[k];
+        }
+        step.err = rest;
+        let n = window.substeps.len();
+        self.trace(|| format!("MR t={t:.6} h={h:.3e} window {} unknowns, {n} substeps", window.unknowns.len()));
+        self.pending_window = Some(window);
+        Ok(Some(step))
+    }
+
+    /// Adds the multirate refinement's counts to `stats`.
+    pub fn multirate_stats(&self, stats: &mut super::Stats) {
+        if let Some(m) = &self.multirate {
+            stats.multirate_steps = m.stats.multirate_steps;
+            stats.window_substeps = m.stats.substeps;
+            stats.window_substep_rejections = m.stats.substep_rejections;
+            stats.window_evaluations = m.stats.window_evaluations;
         }
     }
 

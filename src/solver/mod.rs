@@ -8,7 +8,8 @@
 //! - `triggers`: the scenario's commands on a condition (`when:`), located as zero crossings;
 //! - `recording`: samples from the dense output, the stop condition, the [`Sink`] they go to
 //!   (the in-memory [`Run`], or files as the run goes);
-//! - `trbdf2` and `linear`: the method, its Newton iteration and the sparse LU.
+//! - `trbdf2` and `linear`: the method, its Newton iteration and the sparse LU;
+//! - `multirate`: a window of car bodies refined by substeps when a step's error is theirs.
 //!
 //! [`simulate_into`] is the driver loop: it sets the stop time to the next command or component
 //! time event, steps, records, and handles the events; between steps it asks whether to stop (an
@@ -17,6 +18,7 @@
 pub mod events;
 pub mod integrator;
 pub mod linear;
+pub mod multirate;
 pub mod plan;
 pub mod recording;
 pub mod static_lu;
@@ -65,6 +67,11 @@ pub struct Options {
     /// environment variable `CONSIST_TRACE_STEPS` is set, so any command can be traced
     /// (README "Measuring performance").
     pub trace_steps: bool,
+    /// Multirate steps: a step whose local error fails only at a few car bodies is kept for the
+    /// rest and those bodies are refined by substeps (`multirate.rs`). `None` for single-rate
+    /// steps throughout (the environment variable `CONSIST_SINGLE_RATE` sets it so for any
+    /// command, to compare).
+    pub multirate: Option<multirate::Settings>,
 }
 
 impl Default for Options {
@@ -93,6 +100,10 @@ impl Default for Options {
             event_merge_window: 2e-3,
             newton: NewtonOptions::default(),
             trace_steps: std::env::var_os("CONSIST_TRACE_STEPS").is_some(),
+            multirate: match std::env::var_os("CONSIST_SINGLE_RATE") {
+                Some(_) => None,
+                None => Some(multirate::Settings::default()),
+            },
         }
     }
 }
@@ -168,6 +179,7 @@ pub fn simulate_into(
     info.stats = integ.stepper.stats.clone();
     info.stats.phase_evaluations = integ.stepper.ws.phase_evaluations;
     info.stats.block_evaluations = integ.stepper.ws.block_evaluations;
+    integ.multirate_stats(&mut info.stats);
     info.settings = settings;
     info.wall_time_s = wall.elapsed().as_secs_f64();
     match ended {

@@ -10,7 +10,7 @@ use crate::system::{EvalError, System, Workspace};
 pub const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
 /// Leading local-error constant of TR-BDF2.
-const ERR_CONST: f64 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
+pub const ERR_CONST: f64 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
 
 pub struct Tolerances {
     pub rtol: f64,
@@ -79,6 +79,13 @@ pub struct Stats {
     /// Evaluations of one block of algebraic unknowns (the Newton-Raphson inside f).
     pub block_evaluations: u64,
     pub events: u64,
+    /// Multirate steps (`multirate.rs`): steps whose window of bodies was refined by substeps,
+    /// the substeps and their rejections, and evaluations of a window's rows (each a few bodies'
+    /// components; not in `rhs_evaluations`).
+    pub multirate_steps: u64,
+    pub window_substeps: u64,
+    pub window_substep_rejections: u64,
+    pub window_evaluations: u64,
 }
 
 /// Per state: the inverse of its mass-matrix row's sum (1 where the row is the unit row; for
@@ -491,6 +498,31 @@ impl<'a> Stepper<'a> {
             }
             return Ok(None);
         }
+    }
+
+    /// The Jacobian's block of `unknowns` (rows and columns, sorted), dense, from the values in
+    /// hand.
+    pub fn jacobian_block(&self, unknowns: &[usize]) -> nalgebra::DMatrix<f64> {
+        let m = unknowns.len();
+        let mut block = nalgebra::DMatrix::zeros(m, m);
+        let columns = self.sys.patterns().dae_columns();
+        for (b, &j) in unknowns.iter().enumerate() {
+            for (k, &r) in columns[j].iter().enumerate() {
+                if let Ok(a) = unknowns.binary_search(&r) {
+                    block[(a, b)] = self.jac[j][k];
+                }
+            }
+        }
+        block
+    }
+
+    /// The last attempt's local error estimate times each unknown's weight.
+    pub fn weighted_last_error(&self) -> Vec<f64> {
+        self.last_error.iter().zip(&self.weights).map(|(e, w)| e * w).collect()
+    }
+
+    pub fn newton_options(&self) -> &NewtonOptions {
+        &self.newton
     }
 
     /// Mark that the Jacobian is from an earlier step (it is reused until Newton struggles).

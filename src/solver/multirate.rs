@@ -1,0 +1,648 @@
+//! Multirate steps for a train whose local error sits at a few car bodies: the slack run-in
+//! front, which needs about 14 steps a second wherever it is and travels down the train at about
+//! 4 cars a second (README "Where the cost went"). With one step size the whole train pays for
+//! it for a time proportional to its length.
+//!
+//! Refinement (Savcenco, Hundsdorfer & Verwer 2007, "A multirate time stepping strategy for
+//! stiff ordinary differential equations", BIT 47): a step of TR-BDF2 over the whole system whose
+//! local error fails only at a few bodies is kept for everything else when the rest's error
+//! passes; those bodies and a few on each side (the window) are then integrated again over the
+//! step in substeps of their own, reading everything else from the whole step's dense output,
+//! and their substeps' values replace the whole step's. Each part's local error is measured in
+//! the single-rate norm (weighted, root mean square over all the DAE's unknowns) and must pass
+//! alone.
+
+use super::trbdf2::{interpolate, StepFailure, ERR_CONST, GAMMA};
+use super::NewtonOptions;
+use crate::system::{System, Window, Workspace};
+use nalgebra::{DMatrix, DVector, Dyn, LU};
+
+const D: f64 = GAMMA / 2.0;
+
+/// When and how wide a window is used.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// A body is at the front when its share of the step's squared local error is at least this
+    /// fraction of the largest body's.
+    pub flag_fraction: f64,
+    /// ... and the window is used only when the bodies at the front carry at least this share of
+    /// the squared local error of the whole step (else the error is elsewhere: a valve's transient).
+    pub min_error_share: f64,
+    /// Bodies on each side of the front in the window.
+    pub buffer_bodies: usize,
+    /// A window of more than this fraction of the bodies is not used (single-rate is cheaper).
+    pub max_window_fraction: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { flag_fraction: 0.05, min_error_share: 0.5, buffer_bodies: 3, max_window_fraction: 0.25 }
+    }
+}
+
+/// Counts for `summary.json`.
+#[derive(Default, Debug, Clone, serde::Serialize)]
+pub struct MultirateStats {
+    /// Steps taken with a window, and their substeps.
+    pub multirate_steps: u64,
+    pub substeps: u64,
+    pub substep_rejections: u64,
+    /// Evaluations of a window's rows (each costs its few bodies' components).
+    pub window_evaluations: u64,
+}
+
+/// One substep of the window: its start, size, and the window's unknowns at its start, stage
+/// and end (dense output, as a step's).
+pub struct Substep {
+    pub t0: f64,
+    pub h: f64,
+    pub u0: Vec<f64>,
+    pub ug: Vec<f64>,
+    pub u1: Vec<f64>,
+}
+
+/// The window's solution over a step.
+pub struct WindowSolution {
+    /// The window's DAE unknowns.
+    pub unknowns: Vec<usize>,
+    pub substeps: Vec<Substep>,
+    /// The window's unknowns at the step's stage time t + γH and at its end, and their
+    /// derivative at the end.
+    pub at_stage: Vec<f64>,
+    pub at_end: Vec<f64>,
+    pub f_end: Vec<f64>,
+}
+
+impl WindowSolution {
+    /// Overwrites the window's unknowns in `out` with their value at time `t` of the substeps.
+    pub fn at(&self, t: f64, out: &mut [f64]) {
+        let Some(k) = self.substeps.iter().position(|s| t <= s.t0 + s.h).or(self.substeps.len().checked_sub(1)) else {
+            return;
+        };
+        let s = &self.substeps[k];
+        let theta = ((t - s.t0) / s.h).clamp(0.0, 1.0);
+        let mut u = vec![0.0; s.u0.len()];
+        interpolate(&s.u0, &s.ug, &s.u1, theta, &mut u);
+        for (&i, v) in self.unknowns.iter().zip(u) {
+            out[i] = v;
+        }
+    }
+}
+
+/// The window in use.
+struct Active {
+    /// Indices into `Multirate::bodies`.
+    members: Vec<usize>,
+    window: Window,
+    /// Per DAE unknown: in the window.
+    mask: Vec<bool>,
+    /// The unknowns outside the window that the window's rows read (the Jacobian pattern).
+    reads: Vec<usize>,
+    /// The window's Jacobian block, dense, and whether it is to be recomputed.
+    jac: DMatrix<f64>,
+    jac_valid: bool,
+    /// Whether it was computed at this substep's start (a Newton failure then shrinks the
+    /// substep, else it recomputes the Jacobian).
+    jac_fresh: bool,
+    /// The bodies just outside the window, whose rows the edge couplers reach, and what those
+    /// rows read outside the window (`Multirate::edge_increments`).
+    edge: Window,
+    edge_reads: Vec<usize>,
+}
+
+/// An attempted substep: the stage and end values, the derivative at the end, the local error.
+struct SubstepResult {
+    ug: Vec<f64>,
+    u1: Vec<f64>,
+    f1: Vec<f64>,
+    est: Vec<f64>,
+}
+
+pub struct Multirate {
+    pub settings: Settings,
+    /// The body components, and per DAE unknown the body it belongs to.
+    bodies: Vec<usize>,
+    body_of: Vec<Option<usize>>,
+    /// Per body: the bodies its rows read (its coupled neighbours).
+    neighbours: Vec<Vec<usize>>,
+    /// Per DAE row: the columns with an entry.
+    row_columns: Vec<Vec<usize>>,
+    active: Option<Active>,
+    /// The last accepted substep's size: the next step's substeps start at twice it.
+    h_sub: f64,
+    pub stats: MultirateStats,
+}
+
+/// A failed attempt of the window's substeps.
+pub enum WindowFailure {
+    Step(StepFailure),
+    /// The substeps collapsed below the smallest step: the step is to be retried smaller.
+    Collapsed,
+}
+
+impl From<StepFailure> for WindowFailure {
+    fn from(f: StepFailure) -> Self {
+        WindowFailure::Step(f)
+    }
+}
+
+/// What the substeps need of the whole step and of the tolerances.
+pub struct Start<'s> {
+    pub t: f64,
+    pub h: f64,
+    /// The whole step's start, stage and end (its dense output, read outside the window).
+    pub x0: &'s [f64],
+    pub xg: &'s [f64],
+    pub x1: &'s [f64],
+    /// f at the start (the residual's state rows are the derivatives times M).
+    pub f0: &'s [f64],
+    pub d: &'s [f64],
+    pub rtol: f64,
+    pub atol: f64,
+    pub newton: &'s NewtonOptions,
+    pub h_min: f64,
+}
+
+impl Multirate {
+    /// `None` for a system without car bodies.
+    pub fn new(sys: &System, settings: Settings) -> Option<Multirate> {
+        let bodies = sys.bodies();
+        if bodies.len() < 2 {
+            return None;
+        }
+        let n = sys.n_unknowns();
+        let mut body_of = vec![None; n];
+        for (k, &b) in bodies.iter().enumerate() {
+            sys.state_unknowns(b).for_each(|i| body_of[i] = Some(k));
+        }
+        let mut row_columns = vec![Vec::new(); n];
+        for (j, rows) in sys.patterns().dae_columns().iter().enumerate() {
+            for &r in rows {
+                row_columns[r].push(j);
+            }
+        }
+        let neighbours = bodies
+            .iter()
+            .enumerate()
+            .map(|(k, &b)| {
+                let mut nb: Vec<usize> = sys
+                    .state_unknowns(b)
+                    .flat_map(|r| row_columns[r].iter().filter_map(|&j| body_of[j]))
+                    .filter(|&o| o != k)
+                    .collect();
+                nb.sort_unstable();
+                nb.dedup();
+                nb
+            })
+            .collect();
+        // The substeps assume unit mass rows on the bodies' states.
+        let unit = sys.patterns().mass_is_identity()
+            || bodies.iter().all(|&b| {
+                sys.state_unknowns(b).all(|r| {
+                    let entries: Vec<_> = sys.patterns().mass().iter().filter(|e| e.0 == r).collect();
+                    entries.len() == 1 && entries[0].1 == r && entries[0].2 == 1.0
+                })
+            });
+        unit.then(|| Multirate {
+            settings,
+            bodies,
+            body_of,
+            neighbours,
+            row_columns,
+            active: None,
+            h_sub: f64::INFINITY,
+            stats: MultirateStats::default(),
+        })
+    }
+
+    /// Sets the window's Jacobian block from the whole Jacobian's values (the substeps start
+    /// with it; a substep's Newton failure recomputes it by the window's own differences).
+    pub fn set_jacobian(&mut self, block: DMatrix<f64>) {
+        if let Some(a) = self.active.as_mut() {
+            a.jac = block;
+            a.jac_valid = true;
+            a.jac_fresh = false;
+        }
+    }
+
+    /// Chooses the window from a whole step's local errors (`weighted_error`, error times weight
+    /// per DAE unknown): the bodies within `Settings::flag_fraction` of the largest body's share,
+    /// when together they carry `Settings::min_error_share` of it. Returns whether there is one.
+    pub fn choose(&mut self, sys: &System, weighted_error: &[f64]) -> bool {
+        let n = weighted_error.len() as f64;
+        let mut per_body = vec![0.0; self.bodies.len()];
+        let mut total = 0.0;
+        for (i, e) in weighted_error.iter().enumerate() {
+            let e2 = e * e / n;
+            total += e2;
+            if let Some(b) = self.body_of[i] {
+                per_body[b] += e2;
+            }
+        }
+        let largest = per_body.iter().copied().fold(0.0, f64::max);
+        if largest <= 0.0 || !largest.is_finite() {
+            self.active = None;
+            return false;
+        }
+        let front: Vec<usize> =
+            (0..per_body.len()).filter(|&b| per_body[b] >= self.settings.flag_fraction * largest).collect();
+        let share: f64 = front.iter().map(|&b| per_body[b]).sum::<f64>() / total;
+        if share < self.settings.min_error_share {
+            self.active = None;
+            return false;
+        }
+        self.use_window(sys, front)
+    }
+
+    /// The whole step's error outside the window, in the single-rate norm.
+    pub fn complement_error(&self, weighted_error: &[f64]) -> f64 {
+        let Some(a) = &self.active else { return f64::INFINITY };
+        let n = weighted_error.len() as f64;
+        let sum: f64 = weighted_error.iter().zip(&a.mask).filter(|(_, &m)| !m).map(|(e, _)| e * e).sum();
+        (sum / n).sqrt()
+    }
+
+    /// The window's unknowns (sorted).
+    pub fn window_unknowns(&self) -> &[usize] {
+        self.active.as_ref().map_or(&[], |a| a.window.unknowns())
+    }
+
+    /// The window of `front` and its buffer; false (and no window) when it is too wide.
+    fn use_window(&mut self, sys: &System, mut members: Vec<usize>) -> bool {
+        for _ in 0..self.settings.buffer_bodies {
+            let next: Vec<usize> = members.iter().flat_map(|&b| self.neighbours[b].iter().copied()).collect();
+            members.extend(next);
+            members.sort_unstable();
+            members.dedup();
+        }
+        if members.len() as f64 > self.settings.max_window_fraction * self.bodies.len() as f64 {
+            self.active = None;
+            return false;
+        }
+        if self.active.as_ref().is_some_and(|a| a.members == members) {
+            return true;
+        }
+        let window = sys.window(&members.iter().map(|&b| self.bodies[b]).collect::<Vec<_>>());
+        let mut mask = vec![false; sys.n_unknowns()];
+        window.unknowns().iter().for_each(|&i| mask[i] = true);
+        let mut reads: Vec<usize> =
+            window.unknowns().iter().flat_map(|&r| self.row_columns[r].iter().copied()).filter(|&j| !mask[j]).collect();
+        reads.sort_unstable();
+        reads.dedup();
+        let outside: Vec<usize> = members
+            .iter()
+            .flat_map(|&b| self.neighbours[b].iter().copied())
+            .filter(|b| !members.contains(b))
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        let edge = sys.window(&outside.iter().map(|&b| self.bodies[b]).collect::<Vec<_>>());
+        let mut edge_reads: Vec<usize> = edge
+            .unknowns()
+            .iter()
+            .flat_map(|&r| self.row_columns[r].iter().copied())
+            .chain(edge.unknowns().iter().copied())
+            .filter(|&j| !mask[j])
+            .collect();
+        edge_reads.sort_unstable();
+        edge_reads.dedup();
+        let m = window.unknowns().len();
+        self.active = Some(Active {
+            members,
+            window,
+            mask,
+            reads,
+            jac: DMatrix::zeros(m, m),
+            jac_valid: false,
+            jac_fresh: false,
+            edge,
+            edge_reads,
+        });
+        true
+    }
+
+    /// The increments over the step of the states of the bodies just outside the window, by the
+    /// substeps' quadrature: their rows evaluated at each substep's three instants (TR-BDF2's
+    /// weights √2/4, √2/4, γ/2), with the window at its substeps' values and everything else on
+    /// the whole step's dense output (`start`, the last pass). The edge couplers then push the
+    /// bodies on both sides with the same force at the same instants, so the momentum they carry
+    /// across the window's edge is conserved; the whole step's own quadrature, two samples of
+    /// the window's motion, left the run-in front's neighbours 0.035 m/s off (README "Where the
+    /// cost went").
+    pub fn edge_increments(
+        &mut self,
+        sys: &System,
+        ws: &mut Workspace,
+        start: &Start,
+        window: &WindowSolution,
+    ) -> Result<Vec<(usize, f64)>, StepFailure> {
+        let Some(a) = &self.active else { return Ok(Vec::new()) };
+        let rows = a.edge.unknowns();
+        let mut x = start.x0.to_vec();
+        let mut f = vec![0.0; rows.len()];
+        let mut sum = vec![0.0; rows.len()];
+        let weights = [std::f64::consts::SQRT_2 / 4.0, std::f64::consts::SQRT_2 / 4.0, GAMMA / 2.0];
+        let g = GAMMA;
+        for sub in &window.substeps {
+            for (k, (frac, u)) in [(0.0, &sub.u0), (GAMMA, &sub.ug), (1.0, &sub.u1)].into_iter().enumerate() {
+                let tau = sub.t0 + frac * sub.h;
+                let th = (tau - start.t) / start.h;
+                let (l0, lg, l1) =
+                    ((th - g) * (th - 1.0) / g, th * (th - 1.0) / (g * (g - 1.0)), th * (th - g) / (1.0 - g));
+                for &i in &a.edge_reads {
+                    x[i] = l0 * start.x0[i] + lg * start.xg[i] + l1 * start.x1[i];
+                }
+                for (&i, &v) in window.unknowns.iter().zip(u.iter()) {
+                    x[i] = v;
+                }
+                sys.window_residual(ws, tau, &x, start.d, &a.edge, &mut f).map_err(StepFailure::Eval)?;
+                self.stats.window_evaluations += 1;
+                for (s, fi) in sum.iter_mut().zip(&f) {
+                    *s += sub.h * weights[k] * fi;
+                }
+            }
+        }
+        Ok(rows.iter().copied().zip(sum).collect())
+    }
+
+    /// The window's substeps over the whole step, everything else read from its dense output.
+    pub fn refine(&mut self, sys: &System, ws: &mut Workspace, start: &Start) -> Result<WindowSolution, WindowFailure> {
+        let mut active = self.active.take().expect("refine with a window");
+        let result = self.substeps(sys, ws, start, start.h, &mut active);
+        self.active = Some(active);
+        result
+    }
+
+    fn substeps(
+        &mut self,
+        sys: &System,
+        ws: &mut Workspace,
+        start: &Start,
+        h_step: f64,
+        a: &mut Active,
+    ) -> Result<WindowSolution, WindowFailure> {
+        let unknowns = a.window.unknowns().to_vec();
+        let rate: Vec<[f64; 3]> = a.reads.iter().map(|&i| [start.x0[i], start.xg[i], start.x1[i]]).collect();
+        let mut sub = Substepper {
+            sys,
+            ws,
+            d: start.d,
+            x: start.x0.to_vec(),
+            t0: start.t,
+            h_step,
+            reads: &a.reads,
+            rate: &rate,
+            window: &a.window,
+            unknowns: &unknowns,
+            n_total: sys.n_unknowns() as f64,
+            weights: vec![0.0; unknowns.len()],
+            evaluations: 0,
+        };
+        let t_end = start.t + h_step;
+        let mut t = start.t;
+        let mut u: Vec<f64> = unknowns.iter().map(|&i| start.x0[i]).collect();
+        let mut fu: Vec<f64> = unknowns.iter().map(|&i| start.f0[i]).collect();
+        // The substeps start at twice the last accepted one (at most the whole step).
+        let mut h = (2.0 * self.h_sub).min(h_step);
+        let mut substeps = Vec::new();
+        let mut lu_h = f64::NAN;
+        let mut lu = None;
+        let mut failure = None;
+        while t < t_end - 1e-12 * t_end.abs().max(1.0) {
+            if t + 1.05 * h >= t_end {
+                h = t_end - t;
+            }
+            if h < start.h_min {
+                failure = Some(WindowFailure::Collapsed);
+                break;
+            }
+            sub.set_weights(&u, start.atol, start.rtol);
+            if !a.jac_valid {
+                if let Err(e) = sub.jacobian(t, &u, &mut a.jac) {
+                    failure = Some(e.into());
+                    break;
+                }
+                a.jac_valid = true;
+                a.jac_fresh = true;
+                lu = None;
+            }
+            if lu.is_none() || (h / lu_h - 1.0).abs() > start.newton.refactor_above {
+                let m = u.len();
+                lu = Some((DMatrix::identity(m, m) - &a.jac * (D * h)).lu());
+                lu_h = h;
+            }
+            let attempt = match sub.attempt(t, h, &u, &fu, lu.as_ref().expect("factorised"), start.newton) {
+                Ok(at) => at,
+                Err(e) => {
+                    failure = Some(e.into());
+                    break;
+                }
+            };
+            match attempt {
+                Some(s) => {
+                    let err2 = sub.squared_norm(&s.est);
+                    if err2 > 1.0 {
+                        self.stats.substep_rejections += 1;
+                        h *= (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.1, 0.9);
+                        continue;
+                    }
+                    substeps.push(Substep { t0: t, h, u0: std::mem::take(&mut u), ug: s.ug, u1: s.u1.clone() });
+                    self.stats.substeps += 1;
+                    self.h_sub = h;
+                    a.jac_fresh = false;
+                    t += h;
+                    u = s.u1;
+                    fu = s.f1;
+                    let factor = if err2 == 0.0 { 4.0 } else { (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.2, 4.0) };
+                    if !(1.0..1.5).contains(&factor) {
+                        h *= factor;
+                    }
+                }
+                None => {
+                    self.stats.substep_rejections += 1;
+                    if a.jac_fresh {
+                        h *= 0.5;
+                    } else {
+                        a.jac_valid = false;
+                    }
+                }
+            }
+        }
+        self.stats.window_evaluations += sub.evaluations;
+        if let Some(f) = failure {
+            return Err(f);
+        }
+        let mut full = start.x0.to_vec();
+        let mut solution =
+            WindowSolution { unknowns: unknowns.clone(), substeps, at_stage: Vec::new(), at_end: u, f_end: fu };
+        solution.at(start.t + GAMMA * h_step, &mut full);
+        solution.at_stage = unknowns.iter().map(|&i| full[i]).collect();
+        Ok(solution)
+    }
+}
+
+/// The window's Jacobian block at x by the substeps' differences (for tests).
+pub fn window_jacobian(
+    sys: &System,
+    ws: &mut Workspace,
+    t: f64,
+    x: &[f64],
+    d: &[f64],
+    window: &Window,
+) -> Result<DMatrix<f64>, StepFailure> {
+    let unknowns = window.unknowns().to_vec();
+    let mut sub = Substepper {
+        sys,
+        ws,
+        d,
+        x: x.to_vec(),
+        t0: t,
+        h_step: 1.0,
+        reads: &[],
+        rate: &[],
+        window,
+        unknowns: &unknowns,
+        n_total: x.len() as f64,
+        weights: vec![1.0; unknowns.len()],
+        evaluations: 0,
+    };
+    let u: Vec<f64> = unknowns.iter().map(|&i| x[i]).collect();
+    let mut jac = DMatrix::zeros(u.len(), u.len());
+    sub.jacobian(t, &u, &mut jac)?;
+    Ok(jac)
+}
+
+/// The substeps' scratch: the point the window's rows are evaluated at (the step's start, its
+/// reads extrapolated, the window's unknowns set).
+struct Substepper<'a> {
+    sys: &'a System,
+    ws: &'a mut Workspace,
+    d: &'a [f64],
+    x: Vec<f64>,
+    t0: f64,
+    h_step: f64,
+    reads: &'a [usize],
+    /// Per read: its values at the whole step's start, stage and end.
+    rate: &'a [[f64; 3]],
+    window: &'a Window,
+    unknowns: &'a [usize],
+    n_total: f64,
+    weights: Vec<f64>,
+    evaluations: u64,
+}
+
+impl Substepper<'_> {
+    fn set_weights(&mut self, u: &[f64], atol: f64, rtol: f64) {
+        for (k, (w, &ui)) in self.weights.iter_mut().zip(u).enumerate() {
+            *w = 1.0 / (atol * self.sys.unknown_scale(self.unknowns[k]) + rtol * ui.abs());
+        }
+    }
+
+    /// Σ (v w)² / N over the window: its share of a single-rate step's squared norm.
+    fn squared_norm(&self, v: &[f64]) -> f64 {
+        v.iter().zip(&self.weights).map(|(a, w)| (a * w) * (a * w)).sum::<f64>() / self.n_total
+    }
+
+    /// One substep of TR-BDF2 from (t, u0) over h, or `None` when a stage's Newton iteration
+    /// failed.
+    fn attempt(
+        &mut self,
+        t: f64,
+        h: f64,
+        u0: &[f64],
+        f0: &[f64],
+        lu: &LU<f64, Dyn, Dyn>,
+        newton: &NewtonOptions,
+    ) -> Result<Option<SubstepResult>, StepFailure> {
+        let m = u0.len();
+        let rhs1: Vec<f64> = (0..m).map(|i| u0[i] + D * h * f0[i]).collect();
+        let mut ug: Vec<f64> = (0..m).map(|i| u0[i] + GAMMA * h * f0[i]).collect();
+        let Some(fg) = self.stage(t + GAMMA * h, h, &mut ug, &rhs1, lu, newton)? else { return Ok(None) };
+        let ag = 1.0 / (GAMMA * (2.0 - GAMMA));
+        let an = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
+        let rhs2: Vec<f64> = (0..m).map(|i| ag * ug[i] - an * u0[i]).collect();
+        let mut u1: Vec<f64> = (0..m).map(|i| u0[i] + (ug[i] - u0[i]) / GAMMA).collect();
+        let Some(f1) = self.stage(t + h, h, &mut u1, &rhs2, lu, newton)? else { return Ok(None) };
+        let est = DVector::from_iterator(
+            m,
+            (0..m).map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - f0[i]) / GAMMA)),
+        );
+        let Some(est) = lu.solve(&est) else { return Ok(None) };
+        Ok(Some(SubstepResult { ug, u1, f1, est: est.iter().copied().collect() }))
+    }
+
+    /// Solves x - D h f(t, x) = rhs by simplified Newton with the factorised W; returns f at the
+    /// solution (from the stage equation, as the stepper's stages), or `None`.
+    fn stage(
+        &mut self,
+        t: f64,
+        h: f64,
+        x: &mut [f64],
+        rhs: &[f64],
+        lu: &LU<f64, Dyn, Dyn>,
+        newton: &NewtonOptions,
+    ) -> Result<Option<Vec<f64>>, StepFailure> {
+        let m = x.len();
+        let mut f = vec![0.0; m];
+        let mut prev = f64::INFINITY;
+        for it in 0..newton.max_iterations {
+            self.eval(t, x, &mut f)?;
+            let r = DVector::from_iterator(m, (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]));
+            let Some(dx) = lu.solve(&r) else { return Ok(None) };
+            let dn = self.squared_norm(dx.as_slice()).sqrt();
+            if !dn.is_finite() {
+                return Ok(None);
+            }
+            let rate = dn / prev;
+            for (xi, di) in x.iter_mut().zip(dx.iter()) {
+                *xi += di;
+            }
+            let left = dn * rate / (1.0 - rate.min(newton.fail_above_rate));
+            if dn < newton.increment_tolerance || (it > 0 && left < newton.estimated_error_tolerance) {
+                // The derivative by an evaluation at the solution, not from the stage equation:
+                // that one's error is Newton's over D h, and a substep can be short.
+                self.eval(t, x, &mut f)?;
+                return Ok(Some(f));
+            }
+            if it > 1 && rate > newton.fail_above_rate {
+                return Ok(None);
+            }
+            prev = dn;
+        }
+        Ok(None)
+    }
+
+    /// The window's rows at time t and window unknowns u.
+    fn eval(&mut self, t: f64, u: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
+        let theta = (t - self.t0) / self.h_step;
+        let (g, th) = (GAMMA, theta);
+        let (l0, lg, l1) = ((th - g) * (th - 1.0) / g, th * (th - 1.0) / (g * (g - 1.0)), th * (th - g) / (1.0 - g));
+        for (&i, &[a, b, c]) in self.reads.iter().zip(self.rate) {
+            self.x[i] = l0 * a + lg * b + l1 * c;
+        }
+        for (&i, &v) in self.unknowns.iter().zip(u) {
+            self.x[i] = v;
+        }
+        self.evaluations += 1;
+        self.sys.window_residual(self.ws, t, &self.x, self.d, self.window, out).map_err(StepFailure::Eval)
+    }
+
+    /// The window's Jacobian block by forward differences, column by column.
+    fn jacobian(&mut self, t: f64, u: &[f64], jac: &mut DMatrix<f64>) -> Result<(), StepFailure> {
+        let m = u.len();
+        let mut f = vec![0.0; m];
+        self.eval(t, u, &mut f)?;
+        let mut up = u.to_vec();
+        let mut fp = vec![0.0; m];
+        for j in 0..m {
+            let delta = (u[j].abs() * 1e-7).max(self.sys.unknown_scale(self.unknowns[j]) * 1e-7);
+            up[j] = u[j] + delta;
+            self.eval(t, &up, &mut fp)?;
+            for i in 0..m {
+                jac[(i, j)] = (fp[i] - f[i]) / delta;
+            }
+            up[j] = u[j];
+        }
+        Ok(())
+    }
+}

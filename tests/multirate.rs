@@ -1,0 +1,146 @@
+//! The multirate refinement (`solver/multirate.rs`) against the whole system: a window's rows
+//! evaluated by its own components equal the whole evaluation's on every model with car bodies,
+//! its difference Jacobian is the whole one's block, and a refined run ends where single-rate
+//! steps do.
+
+use consist::system::System;
+use std::path::{Path, PathBuf};
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn models_with_bodies() -> Vec<(String, System)> {
+    let mut paths: Vec<_> = std::fs::read_dir(repo("models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| (p.file_stem().unwrap().to_string_lossy().into_owned(), consist::load_system(&p).unwrap().1))
+        .filter(|(_, sys)| !sys.bodies().is_empty())
+        .collect()
+}
+
+/// At a state with every body moving at its own speed (so every gear carries a force), the rows
+/// of a window at the head, one in the middle and one at the tail, evaluated by the window's
+/// components alone, are bit for bit the whole evaluation's.
+#[test]
+fn window_rows_are_the_whole_evaluations() {
+    let cases = models_with_bodies();
+    assert!(cases.len() >= 8, "{} models with bodies", cases.len());
+    for (name, sys) in &cases {
+        let mut ws = sys.workspace();
+        let (mut y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+        let bodies = sys.bodies();
+        for (k, &b) in bodies.iter().enumerate() {
+            let r = sys.state_unknowns(b);
+            // s: a few centimetres of slack taken up or run in; v: a few cm/s apart.
+            y[r.start] += 0.02 * ((k * 7 % 5) as f64 - 2.0);
+            y[r.start + 1] += 0.03 * ((k * 3 % 4) as f64 - 1.5);
+        }
+        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+        let x = sys.dae_unknowns(&ws, &y);
+        let start = ws.warm_start();
+        let mut whole = vec![0.0; x.len()];
+        sys.dae_residual(&mut ws, 1.0, &x, &d, &mut whole).unwrap();
+        let n = bodies.len();
+        let windows = [0..n.min(3), n / 2..(n / 2 + 5).min(n), n.saturating_sub(2)..n];
+        for range in windows {
+            let w = sys.window(&bodies[range.clone()]);
+            assert!(!w.unknowns().is_empty());
+            ws.set_warm_start(&start);
+            let mut rows = vec![f64::NAN; w.unknowns().len()];
+            sys.window_residual(&mut ws, 1.0, &x, &d, &w, &mut rows).unwrap();
+            for (k, &i) in w.unknowns().iter().enumerate() {
+                assert_eq!(
+                    rows[k].to_bits(),
+                    whole[i].to_bits(),
+                    "{name}: bodies {range:?}, row `{}`: window {} against whole {}",
+                    sys.unknown_name(i),
+                    rows[k],
+                    whole[i]
+                );
+            }
+        }
+    }
+}
+
+/// The window's Jacobian block by its own differences equals the whole coloured Jacobian's
+/// entries there.
+#[test]
+fn window_jacobian_is_the_whole_jacobians_block() {
+    let path = repo("models/train_75_ecp.yaml");
+    let (_, sys) = consist::load_system(&path).unwrap();
+    let mut ws = sys.workspace();
+    let (mut y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+    let bodies = sys.bodies();
+    for (k, &b) in bodies.iter().enumerate() {
+        let r = sys.state_unknowns(b);
+        y[r.start] += 0.02 * ((k * 7 % 5) as f64 - 2.0);
+        y[r.start + 1] += 0.03 * ((k * 3 % 4) as f64 - 1.5);
+    }
+    sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+    let x = sys.dae_unknowns(&ws, &y);
+    let mut f0 = vec![0.0; x.len()];
+    sys.dae_residual(&mut ws, 1.0, &x, &d, &mut f0).unwrap();
+    let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
+    sys.dae_jacobian(&mut ws, 1.0, &x, &d, &f0, &mut jac).unwrap();
+    let w = sys.window(&bodies[30..40]);
+    let block =
+        consist::solver::multirate::window_jacobian(&sys, &mut ws, 1.0, &x, &d, &w).unwrap_or_else(|_| panic!());
+    let cols = sys.patterns().dae_columns();
+    for (b, &j) in w.unknowns().iter().enumerate() {
+        let largest = jac[j].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, &i) in w.unknowns().iter().enumerate() {
+            let whole = cols[j].iter().position(|&r| r == i).map_or(0.0, |k| jac[j][k]);
+            let ours = block[(a, b)];
+            assert!(
+                (ours - whole).abs() <= 1e-5 * largest,
+                "d `{}` / d `{}`: window {ours} against whole {whole}",
+                sys.unknown_name(i),
+                sys.unknown_name(j)
+            );
+        }
+    }
+}
+
+/// The multirate refinement against single-rate steps on the 75-car ECP stop (an independent
+/// integration at the same tolerance): the run refines windows, takes fewer whole-system
+/// evaluations, and every body ends where the single-rate run puts it, within 0.05 m and
+/// 1 mm/s; the stopping distances agree within 0.05 m (tests/figures.rs pins them to 0.5 m).
+#[test]
+fn refined_run_ends_where_the_single_rate_run_does() {
+    let path = repo("models/train_75_ecp.yaml");
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let plan = flat.scenarios.iter().find(|s| s.name == "stop").unwrap().plan(&sys).unwrap();
+    let multirate = consist::solver::Options {
+        multirate: Some(consist::solver::multirate::Settings::default()),
+        ..Default::default()
+    };
+    let single = consist::solver::Options { multirate: None, ..multirate.clone() };
+    let runs = [&multirate, &single].map(|o| consist::solver::simulate(&sys, &plan, o, &mut |_| {}).unwrap());
+    let (refined, reference) = (&runs[0], &runs[1]);
+    assert!(refined.stats.multirate_steps > 20, "{:?}", refined.stats);
+    assert_eq!(reference.stats.multirate_steps, 0);
+    assert!(
+        refined.stats.rhs_evaluations < reference.stats.rhs_evaluations,
+        "{} against {}",
+        refined.stats.rhs_evaluations,
+        reference.stats.rhs_evaluations
+    );
+    let last = |run: &consist::solver::Run, name: &str| {
+        let o = sys.output_index(name).unwrap_or_else(|| panic!("no output {name}"));
+        let k = run.output_columns.iter().position(|&c| c == o).unwrap_or_else(|| panic!("{name} not recorded"));
+        run.outputs.last().unwrap()[k]
+    };
+    for b in sys.bodies() {
+        let name = sys.components().name(b);
+        let (s, v) = (format!("{name}.s"), format!("{name}.v"));
+        let ds = (last(refined, &s) - last(reference, &s)).abs();
+        let dv = (last(refined, &v) - last(reference, &v)).abs();
+        assert!(ds < 0.05 && dv < 1e-3, "{s}: {ds} m apart, {v}: {dv} m/s apart");
+    }
+}
