@@ -24,6 +24,23 @@ fn models_with_bodies() -> Vec<(String, System)> {
         .collect()
 }
 
+/// A state with every body moved off its initial position and speed (s: a few centimetres of
+/// slack taken up or run in; v: a few cm/s apart), so that every gear carries a force; the
+/// algebraic unknowns solved for it. Returns the workspace, the DAE unknowns and the discrete
+/// states.
+fn moving_state(sys: &System) -> (consist::system::Workspace, Vec<f64>, Vec<f64>) {
+    let mut ws = sys.workspace();
+    let (mut y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+    for (k, &b) in sys.bodies().iter().enumerate() {
+        let r = sys.state_unknowns(b);
+        y[r.start] += 0.02 * ((k * 7 % 5) as f64 - 2.0);
+        y[r.start + 1] += 0.03 * ((k * 3 % 4) as f64 - 1.5);
+    }
+    sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
+    let x = sys.dae_unknowns(&ws, &y);
+    (ws, x, d)
+}
+
 /// At a state with every body moving at its own speed (so every gear carries a force), the rows
 /// of a window at the head, one in the middle and one at the tail, evaluated by the window's
 /// components alone, are bit for bit the whole evaluation's.
@@ -32,17 +49,8 @@ fn window_rows_are_the_whole_evaluations() {
     let cases = models_with_bodies();
     assert!(cases.len() >= 8, "{} models with bodies", cases.len());
     for (name, sys) in &cases {
-        let mut ws = sys.workspace();
-        let (mut y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+        let (mut ws, x, d) = moving_state(sys);
         let bodies = sys.bodies();
-        for (k, &b) in bodies.iter().enumerate() {
-            let r = sys.state_unknowns(b);
-            // s: a few centimetres of slack taken up or run in; v: a few cm/s apart.
-            y[r.start] += 0.02 * ((k * 7 % 5) as f64 - 2.0);
-            y[r.start + 1] += 0.03 * ((k * 3 % 4) as f64 - 1.5);
-        }
-        sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
-        let x = sys.dae_unknowns(&ws, &y);
         let start = ws.warm_start();
         let mut whole = vec![0.0; x.len()];
         sys.dae_residual(&mut ws, 1.0, &x, &d, &mut whole).unwrap();
@@ -74,16 +82,8 @@ fn window_rows_are_the_whole_evaluations() {
 fn window_jacobian_is_the_whole_jacobians_block() {
     let path = repo("models/train_75_ecp.yaml");
     let (_, sys) = consist::load_system(&path).unwrap();
-    let mut ws = sys.workspace();
-    let (mut y, d) = (sys.states().initial().to_vec(), sys.discrete().initial().to_vec());
+    let (mut ws, x, d) = moving_state(&sys);
     let bodies = sys.bodies();
-    for (k, &b) in bodies.iter().enumerate() {
-        let r = sys.state_unknowns(b);
-        y[r.start] += 0.02 * ((k * 7 % 5) as f64 - 2.0);
-        y[r.start + 1] += 0.03 * ((k * 3 % 4) as f64 - 1.5);
-    }
-    sys.solve_algebraic(&mut ws, 0.0, &y, &d).unwrap();
-    let x = sys.dae_unknowns(&ws, &y);
     let mut f0 = vec![0.0; x.len()];
     sys.dae_residual(&mut ws, 1.0, &x, &d, &mut f0).unwrap();
     let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();

@@ -10,7 +10,11 @@
 //! step in substeps of their own, reading everything else from the whole step's dense output,
 //! and their substeps' values replace the whole step's. Each part's local error is measured in
 //! the single-rate norm (weighted, root mean square over all the DAE's unknowns) and must pass
-//! alone.
+//! alone. The bodies just outside the window take their increments from the substeps' quadrature
+//! of their rows (`Multirate::edge_increments`): the couplers at the window's edges then push
+//! both sides with the same force at the same instants, and the momentum they carry is conserved.
+//! (Held steps, which would lengthen the run-in's steps further, were tried and are not used:
+//! README "Where the cost went", session 17.)
 
 use super::trbdf2::{interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
