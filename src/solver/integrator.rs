@@ -301,22 +301,23 @@ impl<'a> Integrator<'a> {
             h_min: self.opts.h_min,
         };
         mr.stats.multirate_steps += 1;
-        let window = match mr.refine(self.sys, &mut self.stepper.ws, &start) {
+        let mut window = match mr.refine(self.sys, &mut self.stepper.ws, &start) {
             Ok(w) => w,
             // The substeps collapsed: the attempt fails its error test as it stands.
             Err(WindowFailure::Collapsed) => return Ok(Some(step)),
             Err(WindowFailure::Step(f)) => return Err(step_error(t, f)),
         };
-        let increments =
-            mr.edge_increments(self.sys, &mut self.stepper.ws, &start, &window).map_err(|f| step_error(t, f))?;
-        for (i, increment) in increments {
-            step.y1[i] = self.x[i] + increment;
+        let edge = mr.edge_states(self.sys, &mut self.stepper.ws, &start, &mut window).map_err(|f| step_error(t, f))?;
+        for (i, value) in edge {
+            step.y1[i] = value;
         }
         for (k, &i) in window.unknowns.iter().enumerate() {
             step.y1[i] = window.at_end[k];
-            step.yg[i] = window.at_stage[k];
             step.f1[i] = window.f_end[k];
         }
+        // The stage values, for the root finder's and the samples' quadratic, from the substeps
+        // (the window's and its edge's).
+        window.at(t + super::trbdf2::GAMMA * h, &mut step.yg);
         step.err = rest;
         let n = window.substeps.len();
         self.trace(|| format!("MR t={t:.6} h={h:.3e} window {} unknowns, {n} substeps", window.unknowns.len()));

@@ -8,9 +8,9 @@
 //! local error fails only at a few bodies is kept for everything else when the rest's error
 //! passes; those bodies and a few on each side (the window) are then integrated again over the
 //! step in substeps of their own, reading everything else from the whole step's dense output,
-//! and their substeps' values replace the whole step's. Each part's local error is measured in
-//! the single-rate norm (weighted, root mean square over all the DAE's unknowns) and must pass
-//! alone. The bodies just outside the window take their increments from the substeps' quadrature
+//! and their substeps' values replace the whole step's. The rest's local error is measured in
+//! the single-rate norm (weighted, root mean square over all the DAE's unknowns), the window's in
+//! the same norm over its own unknowns; each must pass. The bodies just outside the window take their increments from the substeps' quadrature
 //! of their rows (`Multirate::edge_increments`): the couplers at the window's edges then push
 //! both sides with the same force at the same instants, and the momentum they carry is conserved.
 //! (Held steps, which would lengthen the run-in's steps further, were tried and are not used:
@@ -63,6 +63,9 @@ pub struct Substep {
     pub u0: Vec<f64>,
     pub ug: Vec<f64>,
     pub u1: Vec<f64>,
+    /// The same for the bodies just outside the window, by the substeps' quadrature of their
+    /// rows (`Multirate::edge_states`; empty before).
+    pub edge: [Vec<f64>; 3],
 }
 
 /// The window's solution over a step.
@@ -75,6 +78,8 @@ pub struct WindowSolution {
     pub at_stage: Vec<f64>,
     pub at_end: Vec<f64>,
     pub f_end: Vec<f64>,
+    /// The DAE unknowns of the bodies just outside the window (`Substep::edge`).
+    pub edge_unknowns: Vec<usize>,
 }
 
 impl WindowSolution {
@@ -89,6 +94,13 @@ impl WindowSolution {
         interpolate(&s.u0, &s.ug, &s.u1, theta, &mut u);
         for (&i, v) in self.unknowns.iter().zip(u) {
             out[i] = v;
+        }
+        if !s.edge[0].is_empty() {
+            let mut e = vec![0.0; s.edge[0].len()];
+            interpolate(&s.edge[0], &s.edge[1], &s.edge[2], theta, &mut e);
+            for (&i, v) in self.edge_unknowns.iter().zip(e) {
+                out[i] = v;
+            }
         }
     }
 }
@@ -325,29 +337,30 @@ impl Multirate {
         true
     }
 
-    /// The increments over the step of the states of the bodies just outside the window, by the
-    /// substeps' quadrature: their rows evaluated at each substep's three instants (TR-BDF2's
-    /// weights √2/4, √2/4, γ/2), with the window at its substeps' values and everything else on
-    /// the whole step's dense output (`start`, the last pass). The edge couplers then push the
-    /// bodies on both sides with the same force at the same instants, so the momentum they carry
-    /// across the window's edge is conserved; the whole step's own quadrature, two samples of
-    /// the window's motion, left the run-in front's neighbours 0.035 m/s off (README "Where the
-    /// cost went").
-    pub fn edge_increments(
+    /// The states of the bodies just outside the window over the substeps, by the substeps'
+    /// quadrature: their rows evaluated at each substep's three instants, with the window at its
+    /// substeps' values and everything else on the whole step's dense output (`start`), combined
+    /// as the substep's stages combine them (TR-BDF2's weights √2/4, √2/4, γ/2 at the end). The
+    /// edge couplers then push the bodies on both sides with the same force at the same instants,
+    /// so the momentum they carry across the window's edge is conserved; the whole step's own
+    /// quadrature, two samples of the window's motion, left the run-in front's neighbours
+    /// 0.035 m/s off (README "Where the cost went"). The values go into `window`'s substeps (its
+    /// dense output); returns the edge unknowns' values at the step's end.
+    pub fn edge_states(
         &mut self,
         sys: &System,
         ws: &mut Workspace,
         start: &Start,
-        window: &WindowSolution,
+        window: &mut WindowSolution,
     ) -> Result<Vec<(usize, f64)>, StepFailure> {
         let Some(a) = &self.active else { return Ok(Vec::new()) };
         let rows = a.edge.unknowns();
         let mut x = start.x0.to_vec();
-        let mut f = vec![0.0; rows.len()];
-        let mut sum = vec![0.0; rows.len()];
-        let weights = [std::f64::consts::SQRT_2 / 4.0, std::f64::consts::SQRT_2 / 4.0, GAMMA / 2.0];
+        let mut f = [vec![0.0; rows.len()], vec![0.0; rows.len()], vec![0.0; rows.len()]];
+        let mut e: Vec<f64> = rows.iter().map(|&i| start.x0[i]).collect();
+        let w = std::f64::consts::SQRT_2 / 4.0;
         let g = GAMMA;
-        for sub in &window.substeps {
+        for sub in &mut window.substeps {
             for (k, (frac, u)) in [(0.0, &sub.u0), (GAMMA, &sub.ug), (1.0, &sub.u1)].into_iter().enumerate() {
                 let tau = sub.t0 + frac * sub.h;
                 let th = (tau - start.t) / start.h;
@@ -359,14 +372,16 @@ impl Multirate {
                 for (&i, &v) in window.unknowns.iter().zip(u.iter()) {
                     x[i] = v;
                 }
-                sys.window_residual(ws, tau, &x, start.d, &a.edge, &mut f).map_err(StepFailure::Eval)?;
+                sys.window_residual(ws, tau, &x, start.d, &a.edge, &mut f[k]).map_err(StepFailure::Eval)?;
                 self.stats.window_evaluations += 1;
-                for (s, fi) in sum.iter_mut().zip(&f) {
-                    *s += sub.h * weights[k] * fi;
-                }
             }
+            let h = sub.h;
+            let eg: Vec<f64> = (0..rows.len()).map(|i| e[i] + D * h * (f[0][i] + f[1][i])).collect();
+            let e1: Vec<f64> = (0..rows.len()).map(|i| e[i] + h * (w * (f[0][i] + f[1][i]) + D * f[2][i])).collect();
+            sub.edge = [std::mem::replace(&mut e, e1.clone()), eg, e1];
         }
-        Ok(rows.iter().copied().zip(sum).collect())
+        window.edge_unknowns = rows.to_vec();
+        Ok(rows.iter().copied().zip(e).collect())
     }
 
     /// The window's substeps over the whole step, everything else read from its dense output.
@@ -398,7 +413,11 @@ impl Multirate {
             rate: &rate,
             window: &a.window,
             unknowns: &unknowns,
-            n_total: sys.n_unknowns() as f64,
+            // The window's own RMS: each body at the front is held to the tolerance whatever the
+            // train's length. Over all the DAE's unknowns (the single-rate norm), a cushioned
+            // coupler's impact peak came out 8 % low at rtol 1e-5 (795 kN against 862
+            // single-rate, 870 converged); with it, 851 kN.
+            n_total: unknowns.len() as f64,
             weights: vec![0.0; unknowns.len()],
             evaluations: 0,
         };
@@ -450,7 +469,8 @@ impl Multirate {
                         h *= (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.1, 0.9);
                         continue;
                     }
-                    substeps.push(Substep { t0: t, h, u0: std::mem::take(&mut u), ug: s.ug, u1: s.u1.clone() });
+                    let (u0, edge) = (std::mem::take(&mut u), [Vec::new(), Vec::new(), Vec::new()]);
+                    substeps.push(Substep { t0: t, h, u0, ug: s.ug, u1: s.u1.clone(), edge });
                     self.stats.substeps += 1;
                     self.h_sub = h;
                     a.jac_fresh = false;
@@ -477,8 +497,14 @@ impl Multirate {
             return Err(f);
         }
         let mut full = start.x0.to_vec();
-        let mut solution =
-            WindowSolution { unknowns: unknowns.clone(), substeps, at_stage: Vec::new(), at_end: u, f_end: fu };
+        let mut solution = WindowSolution {
+            unknowns: unknowns.clone(),
+            substeps,
+            at_stage: Vec::new(),
+            at_end: u,
+            f_end: fu,
+            edge_unknowns: Vec::new(),
+        };
         solution.at(start.t + GAMMA * h_step, &mut full);
         solution.at_stage = unknowns.iter().map(|&i| full[i]).collect();
         Ok(solution)
@@ -530,6 +556,7 @@ struct Substepper<'a> {
     rate: &'a [[f64; 3]],
     window: &'a Window,
     unknowns: &'a [usize],
+    /// The count the squared norm is divided by (the window's unknowns).
     n_total: f64,
     weights: Vec<f64>,
     evaluations: u64,
@@ -542,7 +569,7 @@ impl Substepper<'_> {
         }
     }
 
-    /// Σ (v w)² / N over the window: its share of a single-rate step's squared norm.
+    /// Σ (v w)² / n over the window's n unknowns: its weighted RMS, squared.
     fn squared_norm(&self, v: &[f64]) -> f64 {
         v.iter().zip(&self.weights).map(|(a, w)| (a * w) * (a * w)).sum::<f64>() / self.n_total
     }
