@@ -73,9 +73,7 @@ pub struct WindowSolution {
     /// The window's DAE unknowns.
     pub unknowns: Vec<usize>,
     pub substeps: Vec<Substep>,
-    /// The window's unknowns at the step's stage time t + γH and at its end, and their
-    /// derivative at the end.
-    pub at_stage: Vec<f64>,
+    /// The window's unknowns at the step's end, and their derivative there.
     pub at_end: Vec<f64>,
     pub f_end: Vec<f64>,
     /// The DAE unknowns of the bodies just outside the window (`Substep::edge`).
@@ -496,18 +494,7 @@ impl Multirate {
         if let Some(f) = failure {
             return Err(f);
         }
-        let mut full = start.x0.to_vec();
-        let mut solution = WindowSolution {
-            unknowns: unknowns.clone(),
-            substeps,
-            at_stage: Vec::new(),
-            at_end: u,
-            f_end: fu,
-            edge_unknowns: Vec::new(),
-        };
-        solution.at(start.t + GAMMA * h_step, &mut full);
-        solution.at_stage = unknowns.iter().map(|&i| full[i]).collect();
-        Ok(solution)
+        Ok(WindowSolution { unknowns, substeps, at_end: u, f_end: fu, edge_unknowns: Vec::new() })
     }
 }
 
