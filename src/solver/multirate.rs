@@ -414,7 +414,7 @@ impl Multirate {
             // The window's own RMS: each body at the front is held to the tolerance whatever the
             // train's length. Over all the DAE's unknowns (the single-rate norm), a cushioned
             // coupler's impact peak came out 8 % low at rtol 1e-5 (795 kN against 862
-            // single-rate, 870 converged); with it, 851 kN.
+            // single-rate); with it, 851 kN.
             n_total: unknowns.len() as f64,
             weights: vec![0.0; unknowns.len()],
             evaluations: 0,
