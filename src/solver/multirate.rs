@@ -16,7 +16,7 @@
 //! (Held steps, which would lengthen the run-in's steps further, were tried and are not used:
 //! README "Where the cost went", session 17.)
 
-use super::trbdf2::{interpolate, StepFailure, ERR_CONST, GAMMA};
+use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
 use crate::system::{System, Window, Workspace};
 use nalgebra::{DMatrix, DVector, Dyn, LU};
@@ -357,13 +357,10 @@ impl Multirate {
         let mut f = [vec![0.0; rows.len()], vec![0.0; rows.len()], vec![0.0; rows.len()]];
         let mut e: Vec<f64> = rows.iter().map(|&i| start.x0[i]).collect();
         let w = std::f64::consts::SQRT_2 / 4.0;
-        let g = GAMMA;
         for sub in &mut window.substeps {
             for (k, (frac, u)) in [(0.0, &sub.u0), (GAMMA, &sub.ug), (1.0, &sub.u1)].into_iter().enumerate() {
                 let tau = sub.t0 + frac * sub.h;
-                let th = (tau - start.t) / start.h;
-                let (l0, lg, l1) =
-                    ((th - g) * (th - 1.0) / g, th * (th - 1.0) / (g * (g - 1.0)), th * (th - g) / (1.0 - g));
+                let [l0, lg, l1] = dense_weights((tau - start.t) / start.h);
                 for &i in &a.edge_reads {
                     x[i] = l0 * start.x0[i] + lg * start.xg[i] + l1 * start.x1[i];
                 }
@@ -632,9 +629,7 @@ impl Substepper<'_> {
 
     /// The window's rows at time t and window unknowns u.
     fn eval(&mut self, t: f64, u: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
-        let theta = (t - self.t0) / self.h_step;
-        let (g, th) = (GAMMA, theta);
-        let (l0, lg, l1) = ((th - g) * (th - 1.0) / g, th * (th - 1.0) / (g * (g - 1.0)), th * (th - g) / (1.0 - g));
+        let [l0, lg, l1] = dense_weights((t - self.t0) / self.h_step);
         for (&i, &[a, b, c]) in self.reads.iter().zip(self.rate) {
             self.x[i] = l0 * a + lg * b + l1 * c;
         }

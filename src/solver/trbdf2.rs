@@ -111,13 +111,16 @@ pub struct Step {
     pub err: f64,
 }
 
+/// The weights of y0, yg and y1 in the dense output at θ (`interpolate`).
+pub fn dense_weights(theta: f64) -> [f64; 3] {
+    let g = GAMMA;
+    [(theta - g) * (theta - 1.0) / g, theta * (theta - 1.0) / (g * (g - 1.0)), theta * (theta - g) / (1.0 - g)]
+}
+
 /// Dense output: the quadratic through y0 (θ = 0), yg (θ = γ) and y1 (θ = 1), second order like
 /// the method itself.
 pub fn interpolate(y0: &[f64], yg: &[f64], y1: &[f64], theta: f64, out: &mut [f64]) {
-    let g = GAMMA;
-    let l0 = (theta - g) * (theta - 1.0) / g;
-    let lg = theta * (theta - 1.0) / (g * (g - 1.0));
-    let l1 = theta * (theta - g) / (1.0 - g);
+    let [l0, lg, l1] = dense_weights(theta);
     for i in 0..out.len() {
         out[i] = l0 * y0[i] + lg * yg[i] + l1 * y1[i];
     }

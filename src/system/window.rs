@@ -26,8 +26,11 @@ pub struct Window {
     derivative_comps: Vec<usize>,
     /// The nets those components put flows into (zeroed before their flows).
     flow_nets: Vec<usize>,
-    /// Algebraic unknowns on the nets read: (index into `Workspace::z`, net).
+    /// Algebraic unknowns on the nets read: (index into `Workspace::z`, net) ...
     algebraic_nets: Vec<(usize, usize)>,
+    /// ... and those of them that are the stepper's DAE unknowns: (index into x, into
+    /// `Workspace::z`); the others are the coupler nodes, solved here.
+    dae_reads: Vec<(usize, usize)>,
 }
 
 impl Window {
@@ -106,9 +109,14 @@ impl System {
         let mut flow_nets: Vec<usize> = kept_list.iter().flat_map(|&c| self.port_nets(c)).collect();
         flow_nets.sort_unstable();
         flow_nets.dedup();
-        let algebraic_nets = (0..self.algebraic.len())
+        let algebraic_nets: Vec<(usize, usize)> = (0..self.algebraic.len())
             .filter(|&k| net_read[self.algebraic.net(k)])
             .map(|k| (k, self.algebraic.net(k)))
+            .collect();
+        let n_y = self.n_states();
+        let dae_reads = (self.algebraic.dae_z().iter().enumerate())
+            .filter(|(_, &z)| algebraic_nets.iter().any(|&(k, _)| k == z))
+            .map(|(j, &z)| (n_y + j, z))
             .collect();
         let filter = |list: &[usize]| list.iter().copied().filter(|&c| kept[c]).collect();
         let mut unknowns: Vec<usize> = bodies.iter().flat_map(|&b| self.state_unknowns(b)).collect();
@@ -123,6 +131,7 @@ impl System {
             derivative_comps: filter(&self.phases.derivatives),
             flow_nets,
             algebraic_nets,
+            dae_reads,
         }
     }
 
@@ -138,10 +147,9 @@ impl System {
         w: &Window,
         out: &mut [f64],
     ) -> Result<(), EvalError> {
-        let n_y = self.n_states();
-        let (y, z) = x.split_at(n_y);
-        for (k, &zk) in self.algebraic.dae_z().iter().enumerate() {
-            ws.z[zk] = z[k];
+        let y = &x[..self.n_states()];
+        for &(i, zk) in &w.dae_reads {
+            ws.z[zk] = x[i];
         }
         for &(k, net) in &w.algebraic_nets {
             ws.pot[net] = ws.z[k];
