@@ -34,6 +34,11 @@ fn evaluation(c: &mut Criterion) {
         g.bench_function(format!("train_{cars}_ecp_residual"), |b| {
             b.iter(|| sys.dae_residual(&mut ws, 0.0, &x, &d, &mut out).unwrap())
         });
+        let bodies = sys.window(&sys.bodies());
+        let mut rows = vec![0.0; bodies.unknowns().len()];
+        g.bench_function(format!("train_{cars}_ecp_bodies"), |b| {
+            b.iter(|| sys.window_residual(&mut ws, 0.0, &x, &d, &bodies, &mut rows).unwrap())
+        });
     }
     g.finish();
 }

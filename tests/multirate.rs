@@ -88,9 +88,21 @@ fn window_jacobian_is_the_whole_jacobians_block() {
     sys.dae_residual(&mut ws, 1.0, &x, &d, &mut f0).unwrap();
     let mut jac: Vec<Vec<f64>> = sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect();
     sys.dae_jacobian(&mut ws, 1.0, &x, &d, &f0, &mut jac).unwrap();
-    let w = sys.window(&bodies[30..40]);
-    let block =
-        consist::solver::multirate::window_jacobian(&sys, &mut ws, 1.0, &x, &d, &w).unwrap_or_else(|_| panic!());
+    for w in [sys.window(&bodies[30..40]), sys.window(&bodies)] {
+        assert_window_block(&sys, &mut ws, &x, &d, &jac, &w);
+    }
+}
+
+/// The window's coloured differences against the whole Jacobian `jac`'s entries.
+fn assert_window_block(
+    sys: &System,
+    ws: &mut consist::system::Workspace,
+    x: &[f64],
+    d: &[f64],
+    jac: &[Vec<f64>],
+    w: &consist::system::Window,
+) {
+    let block = consist::solver::multirate::window_jacobian(sys, ws, 1.0, x, d, w).unwrap_or_else(|_| panic!());
     let cols = sys.patterns().dae_columns();
     for (b, &j) in w.unknowns().iter().enumerate() {
         let largest = jac[j].iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -107,13 +119,21 @@ fn window_jacobian_is_the_whole_jacobians_block() {
     }
 }
 
-/// The multirate refinement against single-rate steps on the 75-car ECP stop (an independent
-/// integration at the same tolerance): the run refines windows, takes fewer whole-system
-/// evaluations, and every body ends where the single-rate run puts it, within 0.05 m and
-/// 1 mm/s; the stopping distances agree within 0.05 m (tests/figures.rs pins them to 0.5 m).
+/// The multirate refinement against single-rate steps on the 75-car stops, ECP and conventional
+/// (an independent integration at the same tolerance): the run refines windows and integrates
+/// every body apart from the brake side in more than 20 steps (nothing on the brake side reads
+/// the bodies), takes fewer whole-system evaluations, and every body ends where the single-rate
+/// run puts it, within 0.05 m and 1 mm/s; the stopping distances agree within 0.05 m
+/// (tests/figures.rs pins them to 0.5 m).
 #[test]
 fn refined_run_ends_where_the_single_rate_run_does() {
-    let path = repo("models/train_75_ecp.yaml");
+    for model in ["train_75_ecp", "train_75_conventional"] {
+        refined_run_ends_where_single_rate_does(model);
+    }
+}
+
+fn refined_run_ends_where_single_rate_does(model: &str) {
+    let path = repo(&format!("models/{model}.yaml"));
     let (flat, sys) = consist::load_system(&path).unwrap();
     let plan = flat.scenarios.iter().find(|s| s.name == "stop").unwrap().plan(&sys).unwrap();
     let multirate = consist::solver::Options {
@@ -123,7 +143,8 @@ fn refined_run_ends_where_the_single_rate_run_does() {
     let single = consist::solver::Options { multirate: None, ..multirate.clone() };
     let runs = [&multirate, &single].map(|o| consist::solver::simulate(&sys, &plan, o, &mut |_| {}).unwrap());
     let (refined, reference) = (&runs[0], &runs[1]);
-    assert!(refined.stats.multirate_steps > 20, "{:?}", refined.stats);
+    assert!(refined.stats.multirate_steps > 20, "{model}: {:?}", refined.stats);
+    assert!(refined.stats.mechanics_steps > 20, "{model}: {:?}", refined.stats);
     assert_eq!(reference.stats.multirate_steps, 0);
     assert!(
         refined.stats.rhs_evaluations < reference.stats.rhs_evaluations,
@@ -141,6 +162,6 @@ fn refined_run_ends_where_the_single_rate_run_does() {
         let (s, v) = (format!("{name}.s"), format!("{name}.v"));
         let ds = (last(refined, &s) - last(reference, &s)).abs();
         let dv = (last(refined, &v) - last(reference, &v)).abs();
-        assert!(ds < 0.05 && dv < 1e-3, "{s}: {ds} m apart, {v}: {dv} m/s apart");
+        assert!(ds < 0.05 && dv < 1e-3, "{model}: {s}: {ds} m apart, {v}: {dv} m/s apart");
     }
 }

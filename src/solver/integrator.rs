@@ -91,6 +91,11 @@ impl<'a> Integrator<'a> {
             .map_err(|m| Error::Solver { t: t0, msg: m })?;
         let x = sys.dae_unknowns(&stepper.ws, sys.states().initial());
         let multirate = opts.multirate.clone().and_then(|s| Multirate::new(sys, s));
+        if let Some(mr) = &multirate {
+            if let Some(mask) = mr.mechanics_mask() {
+                stepper.set_mechanics(mask);
+            }
+        }
         let mut roots = RootFinder::new(sys);
         roots.reset(sys, &mut stepper.ws, t0, &x, &d).map_err(|e| eval_error(t0, e))?;
         Ok(Integrator {
@@ -272,20 +277,34 @@ impl<'a> Integrator<'a> {
         self.pending_window = None;
         let step = self.stepper.attempt(t, &self.x, &self.d, h).map_err(|f| step_error(t, f))?;
         let Some(mr) = self.multirate.as_mut() else { return Ok(step) };
-        let mut step = match step {
-            Some(step) if step.err > 1.0 => step,
+        let (mut step, rest) = match step {
+            // The brake side converged and the bodies did not: every body by substeps, when the
+            // brake side's error passes.
+            Some(step) if !step.mechanics_converged => {
+                if step.err > 1.0 {
+                    return Ok(Some(step));
+                }
+                mr.use_all_bodies(self.sys);
+                mr.stats.mechanics_steps += 1;
+                let rest = step.err;
+                (step, rest)
+            }
+            Some(mut step) if step.err > 1.0 => {
+                let errors = self.stepper.weighted_last_error();
+                if !mr.choose(self.sys, &errors) {
+                    return Ok(Some(step));
+                }
+                let rest = mr.complement_error(&errors);
+                if rest > 1.0 {
+                    step.err = rest;
+                    return Ok(Some(step));
+                }
+                (step, rest)
+            }
             accepted_or_failed => return Ok(accepted_or_failed),
         };
-        let errors = self.stepper.weighted_last_error();
-        if !mr.choose(self.sys, &errors) {
-            return Ok(Some(step));
-        }
-        let rest = mr.complement_error(&errors);
-        if rest > 1.0 {
-            step.err = rest;
-            return Ok(Some(step));
-        }
-        mr.set_jacobian(self.stepper.jacobian_block(mr.window_unknowns()));
+        let stepper = &self.stepper;
+        mr.set_jacobian(|j| stepper.jacobian_column(j));
         let (f0, newton) = (self.stepper.f_n.clone(), self.stepper.newton_options().clone());
         let start = Start {
             t,
@@ -303,7 +322,9 @@ impl<'a> Integrator<'a> {
         mr.stats.multirate_steps += 1;
         let mut window = match mr.refine(self.sys, &mut self.stepper.ws, &start) {
             Ok(w) => w,
-            // The substeps collapsed: the attempt fails its error test as it stands.
+            // The substeps collapsed: the attempt fails its error test as it stands, or, when the
+            // bodies had not converged, as a Newton failure.
+            Err(WindowFailure::Collapsed) if !step.mechanics_converged => return Ok(None),
             Err(WindowFailure::Collapsed) => return Ok(Some(step)),
             Err(WindowFailure::Step(f)) => return Err(step_error(t, f)),
         };
@@ -320,6 +341,9 @@ impl<'a> Integrator<'a> {
         window.at(t + super::trbdf2::GAMMA * h, &mut step.yg);
         step.err = rest;
         let n = window.substeps.len();
+        // Bodies that needed several substeps will again: the next step holds them from its
+        // start instead of iterating on them first.
+        self.stepper.hold_bodies = !step.mechanics_converged && n > 1;
         self.trace(|| format!("MR t={t:.6} h={h:.3e} window {} unknowns, {n} substeps", window.unknowns.len()));
         self.pending_window = Some(window);
         Ok(Some(step))
@@ -332,6 +356,7 @@ impl<'a> Integrator<'a> {
             stats.window_substeps = m.stats.substeps;
             stats.window_substep_rejections = m.stats.substep_rejections;
             stats.window_evaluations = m.stats.window_evaluations;
+            stats.mechanics_steps = m.stats.mechanics_steps;
         }
     }
 

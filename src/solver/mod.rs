@@ -15,6 +15,7 @@
 //! time event, steps, records, and handles the events; between steps it asks whether to stop (an
 //! interrupt). A failed or stopped run is a [`Partial`] that keeps its samples so far.
 
+pub mod banded;
 pub mod events;
 pub mod integrator;
 pub mod linear;

@@ -16,10 +16,11 @@
 //! (Held steps, which would lengthen the run-in's steps further, were tried and are not used:
 //! README "Where the cost went", session 17.)
 
+use super::banded::BandedLu;
 use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
 use crate::system::{System, Window, Workspace};
-use nalgebra::{DMatrix, DVector, Dyn, LU};
+use nalgebra::DMatrix;
 
 const D: f64 = GAMMA / 2.0;
 
@@ -53,6 +54,9 @@ pub struct MultirateStats {
     pub substep_rejections: u64,
     /// Evaluations of a window's rows (each costs its few bodies' components).
     pub window_evaluations: u64,
+    /// Steps whose stages converged on the brake side alone and whose bodies were all
+    /// integrated by substeps (`Multirate::use_all_bodies`); counted in `multirate_steps` too.
+    pub mechanics_steps: u64,
 }
 
 /// One substep of the window: its start, size, and the window's unknowns at its start, stage
@@ -112,16 +116,124 @@ struct Active {
     mask: Vec<bool>,
     /// The unknowns outside the window that the window's rows read (the Jacobian pattern).
     reads: Vec<usize>,
-    /// The window's Jacobian block, dense, and whether it is to be recomputed.
-    jac: DMatrix<f64>,
-    jac_valid: bool,
-    /// Whether it was computed at this substep's start (a Newton failure then shrinks the
-    /// substep, else it recomputes the Jacobian).
-    jac_fresh: bool,
+    /// The window's Jacobian block and Newton matrix (taken out while the substeps run).
+    block: Block,
     /// The bodies just outside the window, whose rows the edge couplers reach, and what those
     /// rows read outside the window (`Multirate::edge_increments`).
     edge: Window,
     edge_reads: Vec<usize>,
+}
+
+/// The window's Jacobian block, its Newton matrix, and what refreshes a few bodies' columns.
+#[derive(Default)]
+struct Block {
+    /// Per window column, its rows (window indices) with an entry; a colouring of the columns
+    /// for their differences; the block's bandwidths.
+    pattern: Vec<Vec<usize>>,
+    colours: Vec<Vec<usize>>,
+    bandwidths: (usize, usize),
+    values: Vec<Vec<f64>>,
+    /// Whether the values are to be recomputed, and whether they were computed at this
+    /// substep's start (a Newton failure then shrinks the substep, else it recomputes them).
+    valid: bool,
+    fresh: bool,
+    /// W = I - c J factorised, and its c.
+    lu: Option<BandedLu>,
+    lu_c: f64,
+    /// The window's bodies (components), per window unknown its member, per member its window
+    /// unknowns and its neighbours in the window.
+    member_bodies: Vec<usize>,
+    member_of: Vec<usize>,
+    member_unknowns: Vec<Vec<usize>>,
+    member_neighbours: Vec<Vec<usize>>,
+    /// Per member, when used: the columns of it and its neighbours and the small window whose
+    /// rows those columns reach (`Substepper::refresh_near`).
+    near: std::collections::HashMap<usize, Near>,
+}
+
+/// A few bodies' Jacobian columns and the window of the rows they reach.
+struct Near {
+    /// Window indices of the columns, coloured; per column, per row of its pattern, the row's
+    /// index in `rows`.
+    colours: Vec<Vec<usize>>,
+    row_in_rows: Vec<Vec<usize>>,
+    columns: Vec<usize>,
+    rows: Window,
+}
+
+impl Block {
+    fn new(sys: &System, window: &Window, member_bodies: Vec<usize>, member_neighbours: Vec<Vec<usize>>) -> Block {
+        let unknowns = window.unknowns();
+        let pattern = block_pattern(sys, unknowns);
+        let member_unknowns: Vec<Vec<usize>> = member_bodies
+            .iter()
+            .map(|&b| sys.state_unknowns(b).filter_map(|i| unknowns.binary_search(&i).ok()).collect())
+            .collect();
+        let mut member_of = vec![0; unknowns.len()];
+        for (m, list) in member_unknowns.iter().enumerate() {
+            list.iter().for_each(|&k| member_of[k] = m);
+        }
+        Block {
+            colours: crate::compiler::colour_columns(&pattern, pattern.len(), |_| true),
+            bandwidths: BandedLu::bandwidths(&pattern),
+            values: pattern.iter().map(|rows| vec![0.0; rows.len()]).collect(),
+            pattern,
+            lu_c: f64::NAN,
+            member_bodies,
+            member_of,
+            member_unknowns,
+            member_neighbours,
+            ..Block::default()
+        }
+    }
+
+    /// Factorises W = I - c J, unless it is factorised for a c within `refactor_above` of it;
+    /// false when W is singular.
+    fn factor(&mut self, c: f64, refactor_above: f64) -> bool {
+        if self.lu.is_some() && (c / self.lu_c - 1.0).abs() <= refactor_above {
+            return true;
+        }
+        let (kl, ku) = self.bandwidths;
+        let mut w = BandedLu::new(self.pattern.len(), kl, ku);
+        for (b, rows) in self.pattern.iter().enumerate() {
+            w.add(b, b, 1.0);
+            for (k, &r) in rows.iter().enumerate() {
+                w.add(r, b, -c * self.values[b][k]);
+            }
+        }
+        self.lu = w.factor().then_some(w);
+        self.lu_c = c;
+        self.lu.is_some()
+    }
+
+    /// The columns of member `m` and its neighbours, and the window of the rows they reach.
+    fn ensure_near(&mut self, sys: &System, m: usize) {
+        if !self.near.contains_key(&m) {
+            let mut members: Vec<usize> = std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
+            members.sort_unstable();
+            let columns: Vec<usize> = members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
+            let mut row_members: Vec<usize> =
+                columns.iter().flat_map(|&j| &self.pattern[j]).map(|&r| self.member_of[r]).collect();
+            row_members.sort_unstable();
+            row_members.dedup();
+            let rows = sys.window(&row_members.iter().map(|&k| self.member_bodies[k]).collect::<Vec<_>>());
+            // The small window's unknowns are its bodies' states: in window indices, sorted alike.
+            let row_index: Vec<usize> =
+                row_members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
+            let mut sorted = row_index.clone();
+            sorted.sort_unstable();
+            let local_pattern: Vec<Vec<usize>> = columns.iter().map(|&j| self.pattern[j].clone()).collect();
+            let row_in_rows = local_pattern
+                .iter()
+                .map(|rows| rows.iter().map(|r| sorted.binary_search(r).expect("a reached row")).collect())
+                .collect();
+            let colours = crate::compiler::colour_columns(&local_pattern, self.pattern.len(), |_| true)
+                .into_iter()
+                .map(|c| c.into_iter().map(|k| columns[k]).collect())
+                .collect();
+            self.near.insert(m, Near { colours, row_in_rows, columns, rows });
+        }
+    }
 }
 
 /// An attempted substep: the stage and end values, the derivative at the end, the local error.
@@ -142,6 +254,11 @@ pub struct Multirate {
     /// Per DAE row: the columns with an entry.
     row_columns: Vec<Vec<usize>>,
     active: Option<Active>,
+    /// The window of every body, kept while a smaller one is in use (it is costly to build).
+    all_bodies: Option<Active>,
+    /// Whether no row but the bodies' own reads a body's unknowns (the brake side does not
+    /// depend on the train's motion): the bodies can then be integrated apart as a whole.
+    separable: bool,
     /// The last accepted substep's size: the next step's substeps start at twice it.
     h_sub: f64,
     pub stats: MultirateStats,
@@ -217,6 +334,7 @@ impl Multirate {
                     entries.len() == 1 && entries[0].1 == r && entries[0].2 == 1.0
                 })
             });
+        let separable = (0..n).all(|r| body_of[r].is_some() || row_columns[r].iter().all(|&j| body_of[j].is_none()));
         unit.then(|| Multirate {
             settings,
             bodies,
@@ -224,18 +342,30 @@ impl Multirate {
             neighbours,
             row_columns,
             active: None,
+            all_bodies: None,
+            separable,
             h_sub: f64::INFINITY,
             stats: MultirateStats::default(),
         })
     }
 
-    /// Sets the window's Jacobian block from the whole Jacobian's values (the substeps start
-    /// with it; a substep's Newton failure recomputes it by the window's own differences).
-    pub fn set_jacobian(&mut self, block: DMatrix<f64>) {
+    /// Sets the window's Jacobian block from the whole Jacobian's values, `column(j)` giving DAE
+    /// column j's rows and values (the substeps start with it; a substep's Newton failure
+    /// recomputes it by the window's own differences).
+    pub fn set_jacobian<'j>(&mut self, column: impl Fn(usize) -> (&'j [usize], &'j [f64])) {
         if let Some(a) = self.active.as_mut() {
-            a.jac = block;
-            a.jac_valid = true;
-            a.jac_fresh = false;
+            let unknowns = a.window.unknowns();
+            let block = &mut a.block;
+            for (b, &j) in unknowns.iter().enumerate() {
+                let (rows, values) = column(j);
+                for (k, &r) in block.pattern[b].iter().enumerate() {
+                    let at = rows.iter().position(|&i| i == unknowns[r]);
+                    block.values[b][k] = at.map_or(0.0, |p| values[p]);
+                }
+            }
+            block.valid = true;
+            block.fresh = false;
+            block.lu = None;
         }
     }
 
@@ -276,6 +406,29 @@ impl Multirate {
         (sum / n).sqrt()
     }
 
+    /// Per DAE unknown, whether it is a body's, when the bodies can be integrated apart (no
+    /// other row reads them; `Stepper::set_mechanics`).
+    pub fn mechanics_mask(&self) -> Option<Vec<bool>> {
+        self.separable.then(|| self.body_of.iter().map(Option::is_some).collect())
+    }
+
+    /// Makes the window every body (no edge: nothing outside reads them), for a step whose
+    /// stages converged on the brake side alone. Only when `mechanics_mask` is `Some`.
+    pub fn use_all_bodies(&mut self, sys: &System) {
+        if self.active.as_ref().is_some_and(|a| a.members.len() == self.bodies.len()) {
+            return;
+        }
+        if let Some(all) = self.all_bodies.take() {
+            self.active = Some(all);
+            return;
+        }
+        let all: Vec<usize> = (0..self.bodies.len()).collect();
+        let saved = self.settings.max_window_fraction;
+        self.settings.max_window_fraction = 1.0;
+        self.use_window(sys, all);
+        self.settings.max_window_fraction = saved;
+    }
+
     /// The window's unknowns (sorted).
     pub fn window_unknowns(&self) -> &[usize] {
         self.active.as_ref().map_or(&[], |a| a.window.unknowns())
@@ -295,6 +448,9 @@ impl Multirate {
         }
         if self.active.as_ref().is_some_and(|a| a.members == members) {
             return true;
+        }
+        if self.active.as_ref().is_some_and(|a| a.members.len() == self.bodies.len()) {
+            self.all_bodies = self.active.take();
         }
         let window = sys.window(&members.iter().map(|&b| self.bodies[b]).collect::<Vec<_>>());
         let mut mask = vec![false; sys.n_unknowns()];
@@ -320,18 +476,13 @@ impl Multirate {
             .collect();
         edge_reads.sort_unstable();
         edge_reads.dedup();
-        let m = window.unknowns().len();
-        self.active = Some(Active {
-            members,
-            window,
-            mask,
-            reads,
-            jac: DMatrix::zeros(m, m),
-            jac_valid: false,
-            jac_fresh: false,
-            edge,
-            edge_reads,
-        });
+        let member_bodies = members.iter().map(|&b| self.bodies[b]).collect();
+        let member_neighbours = members
+            .iter()
+            .map(|&b| self.neighbours[b].iter().filter_map(|o| members.binary_search(o).ok()).collect())
+            .collect();
+        let block = Block::new(sys, &window, member_bodies, member_neighbours);
+        self.active = Some(Active { members, window, mask, reads, block, edge, edge_reads });
         true
     }
 
@@ -351,7 +502,7 @@ impl Multirate {
         start: &Start,
         window: &mut WindowSolution,
     ) -> Result<Vec<(usize, f64)>, StepFailure> {
-        let Some(a) = &self.active else { return Ok(Vec::new()) };
+        let Some(a) = self.active.as_ref().filter(|a| !a.edge.unknowns().is_empty()) else { return Ok(Vec::new()) };
         let rows = a.edge.unknowns();
         let mut x = start.x0.to_vec();
         let mut f = [vec![0.0; rows.len()], vec![0.0; rows.len()], vec![0.0; rows.len()]];
@@ -423,8 +574,8 @@ impl Multirate {
         // The substeps start at twice the last accepted one (at most the whole step).
         let mut h = (2.0 * self.h_sub).min(h_step);
         let mut substeps = Vec::new();
-        let mut lu_h = f64::NAN;
-        let mut lu = None;
+        let mut block = std::mem::take(&mut a.block);
+        block.lu = None;
         let mut failure = None;
         while t < t_end - 1e-12 * t_end.abs().max(1.0) {
             if t + 1.05 * h >= t_end {
@@ -435,21 +586,26 @@ impl Multirate {
                 break;
             }
             sub.set_weights(&u, start.atol, start.rtol);
-            if !a.jac_valid {
-                if let Err(e) = sub.jacobian(t, &u, &mut a.jac) {
+            if !block.valid {
+                if let Err(e) = sub.jacobian(t, &u, &block.pattern, &block.colours, &mut block.values) {
                     failure = Some(e.into());
                     break;
                 }
-                a.jac_valid = true;
-                a.jac_fresh = true;
-                lu = None;
+                block.valid = true;
+                block.fresh = true;
+                block.lu = None;
             }
-            if lu.is_none() || (h / lu_h - 1.0).abs() > start.newton.refactor_above {
-                let m = u.len();
-                lu = Some((DMatrix::identity(m, m) - &a.jac * (D * h)).lu());
-                lu_h = h;
+            if !block.factor(D * h, start.newton.refactor_above) {
+                // Singular: a smaller substep, or a fresh Jacobian first.
+                self.stats.substep_rejections += 1;
+                if block.fresh {
+                    h *= 0.5;
+                } else {
+                    block.valid = false;
+                }
+                continue;
             }
-            let attempt = match sub.attempt(t, h, &u, &fu, lu.as_ref().expect("factorised"), start.newton) {
+            let attempt = match sub.attempt(t, h, &u, &fu, &mut block, start.newton) {
                 Ok(at) => at,
                 Err(e) => {
                     failure = Some(e.into());
@@ -468,7 +624,7 @@ impl Multirate {
                     substeps.push(Substep { t0: t, h, u0, ug: s.ug, u1: s.u1.clone(), edge });
                     self.stats.substeps += 1;
                     self.h_sub = h;
-                    a.jac_fresh = false;
+                    block.fresh = false;
                     t += h;
                     u = s.u1;
                     fu = s.f1;
@@ -479,14 +635,15 @@ impl Multirate {
                 }
                 None => {
                     self.stats.substep_rejections += 1;
-                    if a.jac_fresh {
+                    if block.fresh {
                         h *= 0.5;
                     } else {
-                        a.jac_valid = false;
+                        block.valid = false;
                     }
                 }
             }
         }
+        a.block = block;
         self.stats.window_evaluations += sub.evaluations;
         if let Some(f) = failure {
             return Err(f);
@@ -521,9 +678,24 @@ pub fn window_jacobian(
         evaluations: 0,
     };
     let u: Vec<f64> = unknowns.iter().map(|&i| x[i]).collect();
+    let pattern = block_pattern(sys, &unknowns);
+    let colours = crate::compiler::colour_columns(&pattern, pattern.len(), |_| true);
+    let mut values: Vec<Vec<f64>> = pattern.iter().map(|rows| vec![0.0; rows.len()]).collect();
+    sub.jacobian(t, &u, &pattern, &colours, &mut values)?;
     let mut jac = DMatrix::zeros(u.len(), u.len());
-    sub.jacobian(t, &u, &mut jac)?;
+    for (b, rows) in pattern.iter().enumerate() {
+        for (k, &a) in rows.iter().enumerate() {
+            jac[(a, b)] = values[b][k];
+        }
+    }
     Ok(jac)
+}
+
+/// The pattern of the DAE Jacobian's block of `unknowns` (sorted): per column, in window
+/// indices, the rows with an entry.
+fn block_pattern(sys: &System, unknowns: &[usize]) -> Vec<Vec<usize>> {
+    let columns = sys.patterns().dae_columns();
+    unknowns.iter().map(|&j| columns[j].iter().filter_map(|r| unknowns.binary_search(r).ok()).collect()).collect()
 }
 
 /// The substeps' scratch: the point the window's rows are evaluated at (the step's start, its
@@ -566,24 +738,22 @@ impl Substepper<'_> {
         h: f64,
         u0: &[f64],
         f0: &[f64],
-        lu: &LU<f64, Dyn, Dyn>,
+        block: &mut Block,
         newton: &NewtonOptions,
     ) -> Result<Option<SubstepResult>, StepFailure> {
         let m = u0.len();
         let rhs1: Vec<f64> = (0..m).map(|i| u0[i] + D * h * f0[i]).collect();
         let mut ug: Vec<f64> = (0..m).map(|i| u0[i] + GAMMA * h * f0[i]).collect();
-        let Some(fg) = self.stage(t + GAMMA * h, h, &mut ug, &rhs1, lu, newton)? else { return Ok(None) };
+        let Some(fg) = self.stage(t + GAMMA * h, h, &mut ug, &rhs1, block, newton)? else { return Ok(None) };
         let ag = 1.0 / (GAMMA * (2.0 - GAMMA));
         let an = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
         let rhs2: Vec<f64> = (0..m).map(|i| ag * ug[i] - an * u0[i]).collect();
         let mut u1: Vec<f64> = (0..m).map(|i| u0[i] + (ug[i] - u0[i]) / GAMMA).collect();
-        let Some(f1) = self.stage(t + h, h, &mut u1, &rhs2, lu, newton)? else { return Ok(None) };
-        let est = DVector::from_iterator(
-            m,
-            (0..m).map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - f0[i]) / GAMMA)),
-        );
-        let Some(est) = lu.solve(&est) else { return Ok(None) };
-        Ok(Some(SubstepResult { ug, u1, f1, est: est.iter().copied().collect() }))
+        let Some(f1) = self.stage(t + h, h, &mut u1, &rhs2, block, newton)? else { return Ok(None) };
+        let mut est: Vec<f64> =
+            (0..m).map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - f0[i]) / GAMMA)).collect();
+        block.lu.as_ref().expect("factorised").solve(&mut est);
+        Ok(Some(SubstepResult { ug, u1, f1, est }))
     }
 
     /// Solves x - D h f(t, x) = rhs by simplified Newton with the factorised W; returns f at the
@@ -594,21 +764,42 @@ impl Substepper<'_> {
         h: f64,
         x: &mut [f64],
         rhs: &[f64],
-        lu: &LU<f64, Dyn, Dyn>,
+        block: &mut Block,
         newton: &NewtonOptions,
     ) -> Result<Option<Vec<f64>>, StepFailure> {
         let m = x.len();
         let mut f = vec![0.0; m];
         let mut prev = f64::INFINITY;
-        for it in 0..newton.max_iterations {
-            self.eval(t, x, &mut f)?;
-            let r = DVector::from_iterator(m, (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]));
-            let Some(dx) = lu.solve(&r) else { return Ok(None) };
-            let dn = self.squared_norm(dx.as_slice()).sqrt();
+        let mut refreshed = false;
+        let mut it = 0;
+        while it < newton.max_iterations {
+            // An iterate the coupler nodes cannot be solved at is a failed iteration: a shorter
+            // substep starts closer.
+            if let Err(StepFailure::Eval(_)) = self.eval(t, x, &mut f) {
+                return Ok(None);
+            }
+            let mut dx: Vec<f64> = (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]).collect();
+            block.lu.as_ref().expect("factorised").solve(&mut dx);
+            let dn = self.squared_norm(&dx).sqrt();
             if !dn.is_finite() {
                 return Ok(None);
             }
             let rate = dn / prev;
+            // Slow contraction: a gear's kink between the Jacobian's point and the iterate. The
+            // columns of the body moving most and its neighbours are refreshed there, once, by a
+            // few evaluations of their rows alone, and the iteration starts again.
+            if it > 0 && rate > newton.refresh_above_rate && !refreshed {
+                refreshed = true;
+                let worst =
+                    (0..m).max_by(|&a, &b| (dx[a] * self.weights[a]).abs().total_cmp(&(dx[b] * self.weights[b]).abs()));
+                self.refresh_near(t, x, &f, block, block.member_of[worst.unwrap_or(0)])?;
+                block.lu = None;
+                if !block.factor(D * h, 0.0) {
+                    return Ok(None);
+                }
+                (prev, it) = (f64::INFINITY, 0);
+                continue;
+            }
             for (xi, di) in x.iter_mut().zip(dx.iter()) {
                 *xi += di;
             }
@@ -623,12 +814,56 @@ impl Substepper<'_> {
                 return Ok(None);
             }
             prev = dn;
+            it += 1;
         }
         Ok(None)
     }
 
-    /// The window's rows at time t and window unknowns u.
-    fn eval(&mut self, t: f64, u: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
+    /// Recomputes the Jacobian columns of window member `member` and its neighbours at the
+    /// window's values `u` (rows `f` there), evaluating only the small window of the rows they
+    /// reach: a few bodies' components, not the window's.
+    fn refresh_near(
+        &mut self,
+        t: f64,
+        u: &[f64],
+        f: &[f64],
+        block: &mut Block,
+        member: usize,
+    ) -> Result<(), StepFailure> {
+        let sys = self.sys;
+        block.ensure_near(sys, member);
+        let near = &block.near[&member];
+        let (colours, row_in_rows, columns, rows) = (&near.colours, &near.row_in_rows, &near.columns, &near.rows);
+        let mut fp = vec![0.0; rows.unknowns().len()];
+        // The point: the last evaluation's (reads at t), with the window at u.
+        self.set_point(t, u);
+        let mut new_values: Vec<(usize, Vec<f64>)> = Vec::new();
+        for colour in colours {
+            let mut deltas = Vec::with_capacity(colour.len());
+            for &j in colour {
+                let i = self.unknowns[j];
+                let delta = (u[j].abs() * 1e-7).max(sys.unknown_scale(i) * 1e-7);
+                self.x[i] = u[j] + delta;
+                deltas.push(delta);
+            }
+            self.evaluations += 1;
+            sys.window_residual(self.ws, t, &self.x, self.d, rows, &mut fp).map_err(StepFailure::Eval)?;
+            for (&j, delta) in colour.iter().zip(deltas) {
+                let c = columns.iter().position(|&k| k == j).expect("a near column");
+                let values =
+                    block.pattern[j].iter().zip(&row_in_rows[c]).map(|(&r, &k)| (fp[k] - f[r]) / delta).collect();
+                new_values.push((j, values));
+                self.x[self.unknowns[j]] = u[j];
+            }
+        }
+        for (j, values) in new_values {
+            block.values[j] = values;
+        }
+        Ok(())
+    }
+
+    /// Sets the point the window's rows are evaluated at: the reads at time t, the window at u.
+    fn set_point(&mut self, t: f64, u: &[f64]) {
         let [l0, lg, l1] = dense_weights((t - self.t0) / self.h_step);
         for (&i, &[a, b, c]) in self.reads.iter().zip(self.rate) {
             self.x[i] = l0 * a + lg * b + l1 * c;
@@ -636,25 +871,44 @@ impl Substepper<'_> {
         for (&i, &v) in self.unknowns.iter().zip(u) {
             self.x[i] = v;
         }
+    }
+
+    /// The window's rows at time t and window unknowns u.
+    fn eval(&mut self, t: f64, u: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
+        self.set_point(t, u);
         self.evaluations += 1;
         self.sys.window_residual(self.ws, t, &self.x, self.d, self.window, out).map_err(StepFailure::Eval)
     }
 
-    /// The window's Jacobian block by forward differences, column by column.
-    fn jacobian(&mut self, t: f64, u: &[f64], jac: &mut DMatrix<f64>) -> Result<(), StepFailure> {
+    /// The window's Jacobian block by forward differences, one evaluation per colour of its
+    /// columns (`pattern`: per column its rows; columns of one colour share no row).
+    fn jacobian(
+        &mut self,
+        t: f64,
+        u: &[f64],
+        pattern: &[Vec<usize>],
+        colours: &[Vec<usize>],
+        values: &mut [Vec<f64>],
+    ) -> Result<(), StepFailure> {
         let m = u.len();
         let mut f = vec![0.0; m];
         self.eval(t, u, &mut f)?;
         let mut up = u.to_vec();
         let mut fp = vec![0.0; m];
-        for j in 0..m {
-            let delta = (u[j].abs() * 1e-7).max(self.sys.unknown_scale(self.unknowns[j]) * 1e-7);
-            up[j] = u[j] + delta;
-            self.eval(t, &up, &mut fp)?;
-            for i in 0..m {
-                jac[(i, j)] = (fp[i] - f[i]) / delta;
+        let probe: Vec<f64> =
+            (0..m).map(|j| (u[j].abs() * 1e-7).max(self.sys.unknown_scale(self.unknowns[j]) * 1e-7)).collect();
+        for colour in colours {
+            for &j in colour {
+                up[j] = u[j] + probe[j];
             }
-            up[j] = u[j];
+            self.eval(t, &up, &mut fp)?;
+            for &j in colour {
+                let delta = probe[j];
+                for (k, &i) in pattern[j].iter().enumerate() {
+                    values[j][k] = (fp[i] - f[i]) / delta;
+                }
+                up[j] = u[j];
+            }
         }
         Ok(())
     }

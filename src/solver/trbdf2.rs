@@ -86,6 +86,8 @@ pub struct Stats {
     pub window_substeps: u64,
     pub window_substep_rejections: u64,
     pub window_evaluations: u64,
+    /// Steps whose bodies were all integrated by substeps (`MultirateStats::mechanics_steps`).
+    pub mechanics_steps: u64,
 }
 
 /// Per state: the inverse of its mass-matrix row's sum (1 where the row is the unit row; for
@@ -109,6 +111,20 @@ pub struct Step {
     pub yg: Vec<f64>,
     pub f1: Vec<f64>,
     pub err: f64,
+    /// False when the stages converged on the brake side only and the bodies' unknowns stand
+    /// at their predictions (`Stepper::set_mechanics`): `err` is then the brake side's alone,
+    /// and the bodies are still to be integrated over the step.
+    pub mechanics_converged: bool,
+}
+
+/// How a stage's Newton iteration ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stage {
+    Converged,
+    /// Converged on every unknown but the bodies', which stopped converging and were put back to
+    /// their predictions (only with `Stepper::set_mechanics`).
+    RestOnly,
+    Failed,
 }
 
 /// The weights of y0, yg and y1 in the dense output at θ (`interpolate`).
@@ -185,6 +201,10 @@ pub struct Stepper<'a> {
     motion_colours: Vec<Vec<usize>>,
     /// Per state: the inverse lumped mass of its row (`lumped_inverse_mass`, the stage predictor).
     inverse_mass: Vec<f64>,
+    /// Per DAE unknown: a body's state, when nothing else reads the bodies (`set_mechanics`);
+    /// empty otherwise. With it, whether the next step's stages hold the bodies from the start.
+    mechanics: Vec<bool>,
+    pub hold_bodies: bool,
 }
 
 impl<'a> Stepper<'a> {
@@ -210,7 +230,18 @@ impl<'a> Stepper<'a> {
             motion_colours: crate::compiler::colour_columns(sys.patterns().dae_columns(), n, |j| motion[j]),
             inverse_mass: lumped_inverse_mass(sys),
             motion,
+            mechanics: Vec::new(),
+            hold_bodies: false,
         })
+    }
+
+    /// Marks the bodies' unknowns (`mask`) as a part that no other row reads: a stage whose
+    /// Newton iteration stops converging at them then goes on with them held at their
+    /// predictions, and converges on the rest alone (the rest's rows and its block of the Newton
+    /// matrix do not involve them, so its solution is the same), for the caller to integrate the
+    /// bodies over the step by substeps (`multirate.rs`).
+    pub fn set_mechanics(&mut self, mask: Vec<bool>) {
+        self.mechanics = mask;
     }
 
     /// Whether a discrete change at (t, x) from `d_old` to `d_new` changed the derivative. Many
@@ -283,6 +314,17 @@ impl<'a> Stepper<'a> {
         self.norm_range(v, 0..n_y)
     }
 
+    /// Weighted norm over the unknowns that are not the bodies' (`set_mechanics`), as the whole
+    /// norm with the bodies' entries zero.
+    fn rest_norm(&self, v: &[f64]) -> f64 {
+        let weighted =
+            v.iter().zip(&self.weights).zip(&self.mechanics).map(|((a, w), &m)| if m { 0.0 } else { (a * w).abs() });
+        match self.tol.norm {
+            ErrorNorm::Max => weighted.fold(0.0, f64::max),
+            ErrorNorm::Rms => (weighted.map(|e| e * e).sum::<f64>() / v.len().max(1) as f64).sqrt(),
+        }
+    }
+
     fn norm_range(&self, v: &[f64], r: std::ops::Range<usize>) -> f64 {
         let weighted = v[r.clone()].iter().zip(&self.weights[r.clone()]).map(|(a, w)| (a * w).abs());
         match self.tol.norm {
@@ -329,7 +371,9 @@ impl<'a> Stepper<'a> {
     }
 
     /// Solve M (x - base) - D h (f_fixed + f(x)) = 0 for one stage by simplified Newton,
-    /// `mass_rhs` = M base + D h f_fixed precomputed.
+    /// `mass_rhs` = M base + D h f_fixed precomputed. With `rest_only` (the step's first stage
+    /// held the bodies) the bodies' unknowns stay where they are and only the rest is solved.
+    #[allow(clippy::too_many_arguments)]
     fn stage(
         &mut self,
         t: f64,
@@ -338,26 +382,68 @@ impl<'a> Stepper<'a> {
         mass_rhs: &[f64],
         d: &[f64],
         fx: &mut [f64],
-    ) -> Result<bool, StepFailure> {
+        rest_only: bool,
+    ) -> Result<Stage, StepFailure> {
         let n = x.len();
+        let n_y = self.sys.n_states();
         let mut mx = vec![0.0; n];
         let mut prev = f64::INFINITY;
         let mut refreshed = false;
         let mut motion_refreshed = false;
+        let mut held = rest_only;
+        let predicted = if self.mechanics.is_empty() { Vec::new() } else { x.to_vec() };
         let mut it = 0;
         let nw = self.newton.clone();
         while it < nw.max_iterations {
-            self.rhs(t, x, d, fx)?;
+            match self.rhs(t, x, d, fx) {
+                // The bodies' iterate is one their couplers cannot be solved at: with the bodies
+                // integrated apart, they are held and the rest goes on.
+                Err(StepFailure::Eval(_)) if !held && !self.mechanics.is_empty() => {
+                    for (i, &m) in self.mechanics.iter().enumerate() {
+                        if m {
+                            x[i] = predicted[i];
+                        }
+                    }
+                    (held, prev, it) = (true, f64::INFINITY, 0);
+                    continue;
+                }
+                r => r?,
+            }
             self.w.mass_times(self.sys, x, &mut mx);
             // State rows: M (base - x) + D h f; algebraic rows: g (the matrix has -dg/dx there).
-            let n_y = self.sys.n_states();
             let mut r: Vec<f64> =
                 (0..n).map(|i| if i < n_y { mass_rhs[i] + D * h * fx[i] - mx[i] } else { fx[i] }).collect();
+            let zero_bodies = |r: &mut [f64], mechanics: &[bool]| {
+                r.iter_mut().zip(mechanics).filter(|(_, &m)| m).for_each(|(v, _)| *v = 0.0);
+            };
+            if held {
+                // The rest's solution does not involve the bodies' rows (W is block triangular);
+                // zeroed, their values cannot enter it through the LU's rounding either.
+                zero_bodies(&mut r, &self.mechanics);
+            }
             self.w.solve(&mut r);
-            let dn = self.norm(&r);
+            if held {
+                zero_bodies(&mut r, &self.mechanics);
+            }
+            let dn = if held { self.rest_norm(&r) } else { self.norm(&r) };
+            // Not converging at a body, with nothing else reading the bodies: hold them at their
+            // predictions and solve the rest alone; the caller integrates the bodies.
+            let at_body = |st: &Self, r: &[f64]| !st.mechanics.is_empty() && st.mechanics[st.worst_increment(r)];
+            let hold = |st: &mut Self, x: &mut [f64]| {
+                for (i, &m) in st.mechanics.iter().enumerate() {
+                    if m {
+                        x[i] = predicted[i];
+                    }
+                }
+            };
             if !dn.is_finite() {
+                if !held && at_body(self, &r) {
+                    hold(self, x);
+                    (held, prev, it) = (true, f64::INFINITY, 0);
+                    continue;
+                }
                 self.note_newton_failure(&r);
-                return Ok(false);
+                return Ok(Stage::Failed);
             }
             let rate = dn / prev;
             // Slow contraction: the flow laws are strongly nonlinear near equilibrium (a pilot
@@ -365,7 +451,8 @@ impl<'a> Stepper<'a> {
             if it > 0 && rate > nw.refresh_above_rate && !refreshed {
                 // Slow at a body (a gear's slack edge or hysteresis switch between the iterate and
                 // the step's start): the bodies' columns alone are refreshed, once; the iteration
-                // then fails or converges as before, and a failure refreshes everything.
+                // then fails or converges as before, and a failure refreshes everything (or, when
+                // the bodies can be integrated apart, holds them).
                 let f0 = fx.to_vec();
                 let worst = self.worst_increment(&r);
                 if self.motion[worst] && !motion_refreshed && !self.motion_colours.is_empty() {
@@ -376,6 +463,10 @@ impl<'a> Stepper<'a> {
                     self.stats.motion_jacobians += 1;
                     self.stats.rhs_evaluations += colours.len() as u64;
                     motion_refreshed = true;
+                } else if !held && at_body(self, &r) {
+                    hold(self, x);
+                    (held, prev, it) = (true, f64::INFINITY, 0);
+                    continue;
                 } else {
                     self.sys.dae_jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
                     self.stats.jacobians += 1;
@@ -401,11 +492,17 @@ impl<'a> Stepper<'a> {
                     fx[i] = if i < n_y { (mx[i] - mass_rhs[i]) / (D * h) } else { 0.0 };
                 }
                 self.newton_failure.clear();
-                return Ok(true);
+                return Ok(if held { Stage::RestOnly } else { Stage::Converged });
+            }
+            let failing = (it > 1 && rate > nw.fail_above_rate) || it + 1 >= nw.max_iterations;
+            if failing && !held && at_body(self, &r) {
+                hold(self, x);
+                (held, prev, it) = (true, f64::INFINITY, 0);
+                continue;
             }
             if it > 1 && rate > nw.fail_above_rate {
                 self.note_newton_failure(&r);
-                return Ok(false);
+                return Ok(Stage::Failed);
             }
             prev = dn;
             it += 1;
@@ -413,7 +510,7 @@ impl<'a> Stepper<'a> {
                 self.note_newton_failure(&r);
             }
         }
-        Ok(false)
+        Ok(Stage::Failed)
     }
 
     /// The unknown that the Newton increment `r` moves most, weighted by its tolerance.
@@ -462,8 +559,10 @@ impl<'a> Stepper<'a> {
                 *yi += GAMMA * h * self.inverse_mass[i] * self.f_n[i];
             }
             let mut fg = vec![0.0; n];
-            let ok1 = self.stage(t + GAMMA * h, h, &mut yg, &rhs1, d, &mut fg)?;
-            let mut ok2 = false;
+            let hold = self.hold_bodies && !self.mechanics.is_empty();
+            let stage1 = self.stage(t + GAMMA * h, h, &mut yg, &rhs1, d, &mut fg, hold)?;
+            let ok1 = stage1 != Stage::Failed;
+            let mut stage2 = Stage::Failed;
             let mut y1 = vec![0.0; n];
             let mut f1 = vec![0.0; n];
             if ok1 {
@@ -477,9 +576,10 @@ impl<'a> Stepper<'a> {
                 for i in 0..n {
                     y1[i] = y[i] + (yg[i] - y[i]) / GAMMA;
                 }
-                ok2 = self.stage(t + h, h, &mut y1, &rhs2, d, &mut f1)?;
+                stage2 = self.stage(t + h, h, &mut y1, &rhs2, d, &mut f1, stage1 == Stage::RestOnly)?;
             }
-            if ok1 && ok2 {
+            if ok1 && stage2 != Stage::Failed {
+                let mechanics_converged = stage1 == Stage::Converged && stage2 == Stage::Converged;
                 let n_y = self.sys.n_states();
                 let mut est: Vec<f64> = (0..n)
                     .map(|i| {
@@ -489,10 +589,18 @@ impl<'a> Stepper<'a> {
                         ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - self.f_n[i]) / GAMMA)
                     })
                     .collect();
+                if !mechanics_converged {
+                    est.iter_mut().zip(&self.mechanics).filter(|(_, &m)| m).for_each(|(e, _)| *e = 0.0);
+                }
                 self.w.solve(&mut est);
+                if !mechanics_converged {
+                    // The bodies' estimate is of their predictions; the rest's does not involve
+                    // them (their rows and columns of W are apart).
+                    est.iter_mut().zip(&self.mechanics).filter(|(_, &m)| m).for_each(|(e, _)| *e = 0.0);
+                }
                 let err = self.state_norm(&est);
                 self.last_error = est;
-                return Ok(Some(Step { y1, yg, f1, err }));
+                return Ok(Some(Step { y1, yg, f1, err, mechanics_converged }));
             }
             self.stats.rejected_newton += 1;
             if !self.jac_fresh {
@@ -503,20 +611,9 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// The Jacobian's block of `unknowns` (rows and columns, sorted), dense, from the values in
-    /// hand.
-    pub fn jacobian_block(&self, unknowns: &[usize]) -> nalgebra::DMatrix<f64> {
-        let m = unknowns.len();
-        let mut block = nalgebra::DMatrix::zeros(m, m);
-        let columns = self.sys.patterns().dae_columns();
-        for (b, &j) in unknowns.iter().enumerate() {
-            for (k, &r) in columns[j].iter().enumerate() {
-                if let Ok(a) = unknowns.binary_search(&r) {
-                    block[(a, b)] = self.jac[j][k];
-                }
-            }
-        }
-        block
+    /// The Jacobian's column j in hand: its rows and values.
+    pub fn jacobian_column(&self, j: usize) -> (&[usize], &[f64]) {
+        (&self.sys.patterns().dae_columns()[j], &self.jac[j])
     }
 
     /// The last attempt's local error estimate times each unknown's weight.
