@@ -3,6 +3,8 @@
 //! the coupler nodes are solved by their block Newton inside the evaluation). Linear scaling
 //! would make the 300-car evaluation 4 times the 75-car one; the README ("Where the cost went")
 //! gives the measured ratio and why it is more (the train's data outgrows the core's caches).
+//! `train_N_ecp_bodies`: the rows of every body alone (`System::window_residual` on the window of
+//! all bodies), what one evaluation of the bodies' substeps costs (`solver/multirate.rs`).
 //!
 //! Group `newton_matrix`: the stage Newton's linear algebra on the 75- and 300-car trains at their
 //! initial state, W = M - c J with the coloured Jacobian there: a refactorisation on the kept
