@@ -165,3 +165,48 @@ fn refined_run_ends_where_single_rate_does(model: &str) {
         assert!(ds < 0.05 && dv < 1e-3, "{model}: {s}: {ds} m apart, {v}: {dv} m/s apart");
     }
 }
+
+/// A stage that holds the bodies solves the brake side as the whole stage does: nothing on the
+/// brake side reads the bodies, so W is block triangular (`Stepper::set_mechanics`). One step
+/// of 10 ms from the 75-car ECP stop at 6 s (the brakes applying since 5 s), held from its start
+/// against not held: the brake side's unknowns agree within their Newton tolerance (the increment
+/// test is at 1e-3 of the error tolerance; 0.05 of it is allowed per unknown), and the held step
+/// leaves the bodies to the caller.
+#[test]
+fn a_held_stage_solves_the_brake_side_as_the_whole_stage() {
+    use consist::solver::trbdf2::{Stepper, Tolerances};
+    let path = repo("models/train_75_ecp.yaml");
+    let (flat, sys) = consist::load_system(&path).unwrap();
+    let mut plan = flat.scenarios.iter().find(|s| s.name == "stop").unwrap().plan(&sys).unwrap();
+    plan.duration_s = 6.0;
+    plan.recording = consist::solver::Recording::All;
+    let opts = consist::solver::Options::default();
+    let run = consist::solver::simulate(&sys, &plan, &opts, &mut |_| {}).unwrap();
+    let (y, d) = (run.states.last().unwrap().clone(), run.discrete.last().unwrap().clone());
+    let mut ws = sys.workspace();
+    sys.solve_algebraic(&mut ws, 6.0, &y, &d).unwrap();
+    let x = sys.dae_unknowns(&ws, &y);
+    let mechanics = consist::solver::multirate::Multirate::new(&sys, Default::default())
+        .and_then(|m| m.mechanics_mask())
+        .expect("the ECP train's brake side does not read the bodies");
+    let step = |hold: bool| {
+        let tol = Tolerances { rtol: opts.rtol, atol: opts.atol, norm: opts.norm };
+        let mut st = Stepper::new(&sys, tol, opts.newton.clone()).unwrap();
+        st.set_mechanics(mechanics.clone());
+        st.hold_bodies = hold;
+        st.attempt(6.0, &x, &d, 1e-2).unwrap_or_else(|_| panic!("the step failed")).expect("Newton converged")
+    };
+    let (held, whole) = (step(true), step(false));
+    assert!(!held.mechanics_converged && whole.mechanics_converged);
+    let mut moved = 0;
+    for i in 0..x.len() {
+        if mechanics[i] {
+            continue;
+        }
+        let tol = opts.atol * sys.unknown_scale(i) + opts.rtol * x[i].abs();
+        let (a, b) = (held.y1[i], whole.y1[i]);
+        assert!((a - b).abs() <= 0.05 * tol, "`{}`: held {a} against whole {b} (tolerance {tol})", sys.unknown_name(i));
+        moved += usize::from((b - x[i]).abs() > tol);
+    }
+    assert!(moved > 100, "only {moved} brake-side unknowns moved by more than their tolerance");
+}

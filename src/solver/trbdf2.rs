@@ -399,11 +399,7 @@ impl<'a> Stepper<'a> {
                 // The bodies' iterate is one their couplers cannot be solved at: with the bodies
                 // integrated apart, they are held and the rest goes on.
                 Err(StepFailure::Eval(_)) if !held && !self.mechanics.is_empty() => {
-                    for (i, &m) in self.mechanics.iter().enumerate() {
-                        if m {
-                            x[i] = predicted[i];
-                        }
-                    }
+                    self.hold_bodies_at(x, &predicted);
                     (held, prev, it) = (true, f64::INFINITY, 0);
                     continue;
                 }
@@ -413,32 +409,21 @@ impl<'a> Stepper<'a> {
             // State rows: M (base - x) + D h f; algebraic rows: g (the matrix has -dg/dx there).
             let mut r: Vec<f64> =
                 (0..n).map(|i| if i < n_y { mass_rhs[i] + D * h * fx[i] - mx[i] } else { fx[i] }).collect();
-            let zero_bodies = |r: &mut [f64], mechanics: &[bool]| {
-                r.iter_mut().zip(mechanics).filter(|(_, &m)| m).for_each(|(v, _)| *v = 0.0);
-            };
             if held {
                 // The rest's solution does not involve the bodies' rows (W is block triangular);
                 // zeroed, their values cannot enter it through the LU's rounding either.
-                zero_bodies(&mut r, &self.mechanics);
+                self.zero_bodies(&mut r);
             }
             self.w.solve(&mut r);
             if held {
-                zero_bodies(&mut r, &self.mechanics);
+                self.zero_bodies(&mut r);
             }
             let dn = if held { self.rest_norm(&r) } else { self.norm(&r) };
             // Not converging at a body, with nothing else reading the bodies: hold them at their
             // predictions and solve the rest alone; the caller integrates the bodies.
-            let at_body = |st: &Self, r: &[f64]| !st.mechanics.is_empty() && st.mechanics[st.worst_increment(r)];
-            let hold = |st: &mut Self, x: &mut [f64]| {
-                for (i, &m) in st.mechanics.iter().enumerate() {
-                    if m {
-                        x[i] = predicted[i];
-                    }
-                }
-            };
             if !dn.is_finite() {
-                if !held && at_body(self, &r) {
-                    hold(self, x);
+                if !held && self.moves_a_body_most(&r) {
+                    self.hold_bodies_at(x, &predicted);
                     (held, prev, it) = (true, f64::INFINITY, 0);
                     continue;
                 }
@@ -463,8 +448,8 @@ impl<'a> Stepper<'a> {
                     self.stats.motion_jacobians += 1;
                     self.stats.rhs_evaluations += colours.len() as u64;
                     motion_refreshed = true;
-                } else if !held && at_body(self, &r) {
-                    hold(self, x);
+                } else if !held && self.moves_a_body_most(&r) {
+                    self.hold_bodies_at(x, &predicted);
                     (held, prev, it) = (true, f64::INFINITY, 0);
                     continue;
                 } else {
@@ -495,8 +480,8 @@ impl<'a> Stepper<'a> {
                 return Ok(if held { Stage::RestOnly } else { Stage::Converged });
             }
             let failing = (it > 1 && rate > nw.fail_above_rate) || it + 1 >= nw.max_iterations;
-            if failing && !held && at_body(self, &r) {
-                hold(self, x);
+            if failing && !held && self.moves_a_body_most(&r) {
+                self.hold_bodies_at(x, &predicted);
                 (held, prev, it) = (true, f64::INFINITY, 0);
                 continue;
             }
@@ -511,6 +496,26 @@ impl<'a> Stepper<'a> {
             }
         }
         Ok(Stage::Failed)
+    }
+
+    /// Whether the Newton increment `r` moves a body most, the bodies being separable
+    /// (`set_mechanics`).
+    fn moves_a_body_most(&self, r: &[f64]) -> bool {
+        !self.mechanics.is_empty() && self.mechanics[self.worst_increment(r)]
+    }
+
+    /// Puts the bodies' unknowns of x back to their `predicted` values.
+    fn hold_bodies_at(&self, x: &mut [f64], predicted: &[f64]) {
+        for (i, &m) in self.mechanics.iter().enumerate() {
+            if m {
+                x[i] = predicted[i];
+            }
+        }
+    }
+
+    /// Zeroes the bodies' entries of v.
+    fn zero_bodies(&self, v: &mut [f64]) {
+        v.iter_mut().zip(&self.mechanics).filter(|(_, &m)| m).for_each(|(e, _)| *e = 0.0);
     }
 
     /// The unknown that the Newton increment `r` moves most, weighted by its tolerance.
@@ -589,14 +594,14 @@ impl<'a> Stepper<'a> {
                         ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - self.f_n[i]) / GAMMA)
                     })
                     .collect();
+                // Held, the bodies' estimate is of their predictions; the rest's does not involve
+                // them (W is block triangular), zeroed before and after the solve.
                 if !mechanics_converged {
-                    est.iter_mut().zip(&self.mechanics).filter(|(_, &m)| m).for_each(|(e, _)| *e = 0.0);
+                    self.zero_bodies(&mut est);
                 }
                 self.w.solve(&mut est);
                 if !mechanics_converged {
-                    // The bodies' estimate is of their predictions; the rest's does not involve
-                    // them (their rows and columns of W are apart).
-                    est.iter_mut().zip(&self.mechanics).filter(|(_, &m)| m).for_each(|(e, _)| *e = 0.0);
+                    self.zero_bodies(&mut est);
                 }
                 let err = self.state_norm(&est);
                 self.last_error = est;
