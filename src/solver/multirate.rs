@@ -385,14 +385,14 @@ impl Multirate {
         }
         let largest = per_body.iter().copied().fold(0.0, f64::max);
         if largest <= 0.0 || !largest.is_finite() {
-            self.active = None;
+            self.drop_window();
             return false;
         }
         let front: Vec<usize> =
             (0..per_body.len()).filter(|&b| per_body[b] >= self.settings.flag_fraction * largest).collect();
         let share: f64 = front.iter().map(|&b| per_body[b]).sum::<f64>() / total;
         if share < self.settings.min_error_share {
-            self.active = None;
+            self.drop_window();
             return false;
         }
         self.use_window(sys, front)
@@ -429,6 +429,14 @@ impl Multirate {
         self.settings.max_window_fraction = saved;
     }
 
+    /// No window in use; the window of every body is kept for its next use.
+    fn drop_window(&mut self) {
+        match self.active.take() {
+            Some(a) if a.members.len() == self.bodies.len() => self.all_bodies = Some(a),
+            _ => {}
+        }
+    }
+
     /// The window's unknowns (sorted).
     pub fn window_unknowns(&self) -> &[usize] {
         self.active.as_ref().map_or(&[], |a| a.window.unknowns())
@@ -443,15 +451,13 @@ impl Multirate {
             members.dedup();
         }
         if members.len() as f64 > self.settings.max_window_fraction * self.bodies.len() as f64 {
-            self.active = None;
+            self.drop_window();
             return false;
         }
         if self.active.as_ref().is_some_and(|a| a.members == members) {
             return true;
         }
-        if self.active.as_ref().is_some_and(|a| a.members.len() == self.bodies.len()) {
-            self.all_bodies = self.active.take();
-        }
+        self.drop_window();
         let window = sys.window(&members.iter().map(|&b| self.bodies[b]).collect::<Vec<_>>());
         let mut mask = vec![false; sys.n_unknowns()];
         window.unknowns().iter().for_each(|&i| mask[i] = true);
