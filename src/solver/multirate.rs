@@ -10,11 +10,19 @@
 //! step in substeps of their own, reading everything else from the whole step's dense output,
 //! and their substeps' values replace the whole step's. The rest's local error is measured in
 //! the single-rate norm (weighted, root mean square over all the DAE's unknowns), the window's in
-//! the same norm over its own unknowns; each must pass. The bodies just outside the window take their increments from the substeps' quadrature
-//! of their rows (`Multirate::edge_increments`): the couplers at the window's edges then push
-//! both sides with the same force at the same instants, and the momentum they carry is conserved.
-//! (Held steps, which would lengthen the run-in's steps further, were tried and are not used:
-//! README "Where the cost went", session 17.)
+//! the same norm over its own unknowns; each must pass. The bodies just outside the window take
+//! their states from the substeps' quadrature of their rows (`Multirate::edge_states`): the
+//! couplers at the window's edges then push both sides with the same force at the same instants,
+//! and the momentum they carry is conserved. (Held windows inside the train, which would lengthen
+//! the run-in's steps further, were tried and are not used: README "Where the cost went",
+//! session 17.)
+//!
+//! Every body apart (session 18): when nothing but the bodies reads their unknowns
+//! (`mechanics_mask`), a step whose stages stopped converging at the bodies and converged on the
+//! rest (`Stepper::set_mechanics`) is kept for the rest, and the window is every body: no edge.
+//! Its Newton matrix is banded (`banded.rs`); `Block` holds the window's Jacobian block and
+//! refreshes a few bodies' columns by a small window's evaluations when a substep's Newton
+//! iteration slows.
 
 use super::banded::BandedLu;
 use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
@@ -119,7 +127,7 @@ struct Active {
     /// The window's Jacobian block and Newton matrix (taken out while the substeps run).
     block: Block,
     /// The bodies just outside the window, whose rows the edge couplers reach, and what those
-    /// rows read outside the window (`Multirate::edge_increments`).
+    /// rows read outside the window (`Multirate::edge_states`).
     edge: Window,
     edge_reads: Vec<usize>,
 }
