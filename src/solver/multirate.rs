@@ -445,11 +445,6 @@ impl Multirate {
         }
     }
 
-    /// The window's unknowns (sorted).
-    pub fn window_unknowns(&self) -> &[usize] {
-        self.active.as_ref().map_or(&[], |a| a.window.unknowns())
-    }
-
     /// The window of `front` and its buffer; false (and no window) when it is too wide.
     fn use_window(&mut self, sys: &System, mut members: Vec<usize>) -> bool {
         for _ in 0..self.settings.buffer_bodies {
