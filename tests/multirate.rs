@@ -210,3 +210,64 @@ fn a_held_stage_solves_the_brake_side_as_the_whole_stage() {
     }
     assert!(moved > 100, "only {moved} brake-side unknowns moved by more than their tolerance");
 }
+
+/// A long window's rows evaluated by segments where bodies moved (`solver/segments.rs`) are bit
+/// for bit the whole window's evaluation at the new point, and only the segments that read a
+/// moved body are evaluated; with every body moved, the cache declines.
+#[test]
+fn segment_rows_are_the_whole_windows() {
+    use consist::solver::segments::{RowCache, Segments};
+    let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
+    let (mut ws, x, d) = moving_state(&sys);
+    let bodies = sys.bodies();
+    let window = sys.window(&bodies);
+    let segments = Segments::new(&sys, &window).expect("78 bodies make segments");
+    let start = ws.warm_start();
+    let whole_rows = |ws: &mut consist::system::Workspace, x: &[f64]| {
+        ws.set_warm_start(&start);
+        let mut rows = vec![f64::NAN; window.unknowns().len()];
+        sys.window_residual(ws, 1.0, x, &d, &window, &mut rows).unwrap();
+        rows
+    };
+    let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
+    let mut cache = RowCache::new();
+    cache.store(1.0, &u_of(&x), &whole_rows(&mut ws, &x));
+    // Two neighbouring cars in the middle take up 5 mm more slack and move 1 cm/s faster.
+    let mut moved = x.clone();
+    for &b in &bodies[40..42] {
+        let r = sys.state_unknowns(b);
+        moved[r.start] += 0.005;
+        moved[r.start + 1] += 0.01;
+    }
+    ws.set_warm_start(&start);
+    let mut by_segments = vec![f64::NAN; window.unknowns().len()];
+    let used = cache.evaluate(&sys, &mut ws, &segments, 1.0, &u_of(&moved), &moved, &d, &mut by_segments).unwrap();
+    assert!(used, "two moved bodies: the cache evaluates their segments");
+    assert!(
+        (1..=3).contains(&cache.segment_evaluations),
+        "{} of {} segments evaluated for two moved bodies",
+        cache.segment_evaluations,
+        segments.len()
+    );
+    let reference = whole_rows(&mut ws, &moved);
+    let changed = reference.iter().zip(&whole_rows(&mut ws, &x)).filter(|(a, b)| a != b).count();
+    assert!(changed >= 4, "the moved bodies change their own and their neighbours' rows ({changed})");
+    for (k, &i) in window.unknowns().iter().enumerate() {
+        assert_eq!(
+            by_segments[k].to_bits(),
+            reference[k].to_bits(),
+            "row `{}`: by segments {} against the whole window {}",
+            sys.unknown_name(i),
+            by_segments[k],
+            reference[k]
+        );
+    }
+    // Every body moved: the whole window is cheaper, and the cache says so.
+    let mut everywhere = x.clone();
+    for &b in &bodies {
+        everywhere[sys.state_unknowns(b).start] += 0.001;
+    }
+    let declined =
+        !cache.evaluate(&sys, &mut ws, &segments, 1.0, &u_of(&everywhere), &everywhere, &d, &mut by_segments).unwrap();
+    assert!(declined);
+}

@@ -356,6 +356,8 @@ impl<'a> Integrator<'a> {
             stats.window_substeps = m.stats.substeps;
             stats.window_substep_rejections = m.stats.substep_rejections;
             stats.window_evaluations = m.stats.window_evaluations;
+            stats.window_partial_evaluations = m.stats.partial_evaluations;
+            stats.window_segment_evaluations = m.stats.segment_evaluations;
             stats.mechanics_steps = m.stats.mechanics_steps;
         }
     }

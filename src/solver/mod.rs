@@ -22,6 +22,7 @@ pub mod linear;
 pub mod multirate;
 pub mod plan;
 pub mod recording;
+pub mod segments;
 pub mod static_lu;
 pub mod trbdf2;
 pub mod triggers;

@@ -25,6 +25,7 @@
 //! iteration slows.
 
 use super::banded::BandedLu;
+use super::segments::{freeze_converged, RowCache, Segments};
 use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
 use crate::system::{System, Window, Workspace};
@@ -60,8 +61,12 @@ pub struct MultirateStats {
     pub multirate_steps: u64,
     pub substeps: u64,
     pub substep_rejections: u64,
-    /// Evaluations of a window's rows (each costs its few bodies' components).
+    /// Evaluations of a window's rows (each costs its few bodies' components) ...
     pub window_evaluations: u64,
+    /// ... and those of a long window that evaluated only the segments where a body moved
+    /// (`segments.rs`), with the segments they evaluated.
+    pub partial_evaluations: u64,
+    pub segment_evaluations: u64,
     /// Steps whose stages converged on the brake side alone and whose bodies were all
     /// integrated by substeps (`Multirate::use_all_bodies`); counted in `multirate_steps` too.
     pub mechanics_steps: u64,
@@ -157,6 +162,8 @@ struct Block {
     /// Per member, when used: the columns of it and its neighbours and the small window whose
     /// rows those columns reach (`Substepper::refresh_near`).
     near: std::collections::HashMap<usize, Near>,
+    /// A long window's segments (`segments.rs`); `None` for a short one.
+    segments: Option<Segments>,
 }
 
 /// A few bodies' Jacobian columns and the window of the rows they reach.
@@ -181,7 +188,9 @@ impl Block {
         for (m, list) in member_unknowns.iter().enumerate() {
             list.iter().for_each(|&k| member_of[k] = m);
         }
+        let segments = Segments::new(sys, window);
         Block {
+            segments,
             colours: crate::compiler::colour_columns(&pattern, pattern.len(), |_| true),
             bandwidths: BandedLu::bandwidths(&pattern),
             values: pattern.iter().map(|rows| vec![0.0; rows.len()]).collect(),
@@ -242,6 +251,14 @@ impl Block {
             self.near.insert(m, Near { colours, row_in_rows, columns, rows });
         }
     }
+}
+
+/// Where a substep starts: the window's unknowns and their derivative there, and the substep
+/// before it in this step (for the predictors; `None` for the first, and in a short window).
+struct SubstepStart<'a> {
+    u0: &'a [f64],
+    f0: &'a [f64],
+    previous: Option<&'a Substep>,
 }
 
 /// An attempted substep: the stage and end values, the derivative at the end, the local error.
@@ -575,6 +592,8 @@ impl Multirate {
             n_total: unknowns.len() as f64,
             weights: vec![0.0; unknowns.len()],
             evaluations: 0,
+            cache: RowCache::new(),
+            frozen: Vec::new(),
         };
         let t_end = start.t + h_step;
         let mut t = start.t;
@@ -582,7 +601,7 @@ impl Multirate {
         let mut fu: Vec<f64> = unknowns.iter().map(|&i| start.f0[i]).collect();
         // The substeps start at twice the last accepted one (at most the whole step).
         let mut h = (2.0 * self.h_sub).min(h_step);
-        let mut substeps = Vec::new();
+        let mut substeps: Vec<Substep> = Vec::new();
         let mut block = std::mem::take(&mut a.block);
         block.lu = None;
         let mut failure = None;
@@ -614,7 +633,12 @@ impl Multirate {
                 }
                 continue;
             }
-            let attempt = match sub.attempt(t, h, &u, &fu, &mut block, start.newton) {
+            let previous = match (&block.segments, substeps.last()) {
+                (Some(_), Some(s)) => Some(s),
+                _ => None,
+            };
+            let from = SubstepStart { u0: &u, f0: &fu, previous };
+            let attempt = match sub.attempt(t, h, from, &mut block, start.newton) {
                 Ok(at) => at,
                 Err(e) => {
                     failure = Some(e.into());
@@ -654,6 +678,8 @@ impl Multirate {
         }
         a.block = block;
         self.stats.window_evaluations += sub.evaluations;
+        self.stats.partial_evaluations += sub.cache.partial_evaluations;
+        self.stats.segment_evaluations += sub.cache.segment_evaluations;
         if let Some(f) = failure {
             return Err(f);
         }
@@ -685,6 +711,8 @@ pub fn window_jacobian(
         n_total: x.len() as f64,
         weights: vec![1.0; unknowns.len()],
         evaluations: 0,
+        cache: RowCache::new(),
+        frozen: Vec::new(),
     };
     let u: Vec<f64> = unknowns.iter().map(|&i| x[i]).collect();
     let pattern = block_pattern(sys, &unknowns);
@@ -725,6 +753,10 @@ struct Substepper<'a> {
     n_total: f64,
     weights: Vec<f64>,
     evaluations: u64,
+    /// The last evaluation of a long window's rows, and per member whether an iteration left it
+    /// unmoved (`segments.rs`).
+    cache: RowCache,
+    frozen: Vec<bool>,
 }
 
 impl Substepper<'_> {
@@ -745,19 +777,37 @@ impl Substepper<'_> {
         &mut self,
         t: f64,
         h: f64,
-        u0: &[f64],
-        f0: &[f64],
+        from: SubstepStart,
         block: &mut Block,
         newton: &NewtonOptions,
     ) -> Result<Option<SubstepResult>, StepFailure> {
+        let SubstepStart { u0, f0, previous } = from;
         let m = u0.len();
         let rhs1: Vec<f64> = (0..m).map(|i| u0[i] + D * h * f0[i]).collect();
-        let mut ug: Vec<f64> = (0..m).map(|i| u0[i] + GAMMA * h * f0[i]).collect();
+        // The stage predictors. In a long window, from the last substep's values alone (the
+        // quadratic through its start, stage and end, then through its start and this substep's
+        // start and stage): the explicit step's f0 carries the stiff gears' fast components,
+        // which it multiplies by h. At 300 cars 11 156 evaluations of the whole window against
+        // 12 612 with the explicit step (`segments.rs` evaluates the rest by segments).
+        let tg = GAMMA * h;
+        let mut ug: Vec<f64> = match previous {
+            Some(p) => {
+                let w = lagrange([-p.h, (GAMMA - 1.0) * p.h, 0.0], tg);
+                (0..m).map(|i| w[0] * p.u0[i] + w[1] * p.ug[i] + w[2] * u0[i]).collect()
+            }
+            None => (0..m).map(|i| u0[i] + tg * f0[i]).collect(),
+        };
         let Some(fg) = self.stage(t + GAMMA * h, h, &mut ug, &rhs1, block, newton)? else { return Ok(None) };
         let ag = 1.0 / (GAMMA * (2.0 - GAMMA));
         let an = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
         let rhs2: Vec<f64> = (0..m).map(|i| ag * ug[i] - an * u0[i]).collect();
-        let mut u1: Vec<f64> = (0..m).map(|i| u0[i] + (ug[i] - u0[i]) / GAMMA).collect();
+        let mut u1: Vec<f64> = match previous {
+            Some(p) => {
+                let w = lagrange([-p.h, 0.0, tg], h);
+                (0..m).map(|i| w[0] * p.u0[i] + w[1] * u0[i] + w[2] * ug[i]).collect()
+            }
+            None => (0..m).map(|i| u0[i] + (ug[i] - u0[i]) / GAMMA).collect(),
+        };
         let Some(f1) = self.stage(t + h, h, &mut u1, &rhs2, block, newton)? else { return Ok(None) };
         let mut est: Vec<f64> =
             (0..m).map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - f0[i]) / GAMMA)).collect();
@@ -784,7 +834,7 @@ impl Substepper<'_> {
         while it < newton.max_iterations {
             // An iterate the coupler nodes cannot be solved at is a failed iteration: a shorter
             // substep starts closer.
-            if let Err(StepFailure::Eval(_)) = self.eval(t, x, &mut f) {
+            if let Err(StepFailure::Eval(_)) = self.eval_rows(t, x, &mut f, block.segments.as_ref()) {
                 return Ok(None);
             }
             let mut dx: Vec<f64> = (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]).collect();
@@ -792,6 +842,9 @@ impl Substepper<'_> {
             let dn = self.squared_norm(&dx).sqrt();
             if !dn.is_finite() {
                 return Ok(None);
+            }
+            if let Some(segments) = &block.segments {
+                freeze_converged(segments, &mut dx, &self.weights, &mut self.frozen);
             }
             let rate = dn / prev;
             // Slow contraction: a gear's kink between the Jacobian's point and the iterate. The
@@ -816,7 +869,7 @@ impl Substepper<'_> {
             if dn < newton.increment_tolerance || (it > 0 && left < newton.estimated_error_tolerance) {
                 // The derivative by an evaluation at the solution, not from the stage equation:
                 // that one's error is Newton's over D h, and a substep can be short.
-                self.eval(t, x, &mut f)?;
+                self.eval_rows(t, x, &mut f, block.segments.as_ref())?;
                 return Ok(Some(f));
             }
             if it > 1 && rate > newton.fail_above_rate {
@@ -884,9 +937,33 @@ impl Substepper<'_> {
 
     /// The window's rows at time t and window unknowns u.
     fn eval(&mut self, t: f64, u: &[f64], out: &mut [f64]) -> Result<(), StepFailure> {
+        self.eval_rows(t, u, out, None)
+    }
+
+    /// The same, for a long window by its segments where only some of them read a body that
+    /// moved since the last evaluation at t (`segments.rs`).
+    fn eval_rows(
+        &mut self,
+        t: f64,
+        u: &[f64],
+        out: &mut [f64],
+        segments: Option<&Segments>,
+    ) -> Result<(), StepFailure> {
         self.set_point(t, u);
+        if let Some(segments) = segments {
+            let (sys, d) = (self.sys, self.d);
+            if self.cache.evaluate(sys, self.ws, segments, t, u, &self.x, d, out).map_err(StepFailure::Eval)? {
+                return Ok(());
+            }
+        }
         self.evaluations += 1;
-        self.sys.window_residual(self.ws, t, &self.x, self.d, self.window, out).map_err(StepFailure::Eval)
+        let result = self.sys.window_residual(self.ws, t, &self.x, self.d, self.window, out).map_err(StepFailure::Eval);
+        match (&result, segments) {
+            (Ok(()), Some(_)) => self.cache.store(t, u, out),
+            (Err(_), _) => self.cache.clear(),
+            _ => {}
+        }
+        result
     }
 
     /// The window's Jacobian block by forward differences, one evaluation per colour of its
@@ -920,5 +997,33 @@ impl Substepper<'_> {
             }
         }
         Ok(())
+    }
+}
+
+/// The weights at `tau` of the quadratic through values at the three times `at`.
+fn lagrange(at: [f64; 3], tau: f64) -> [f64; 3] {
+    let [a, b, c] = at;
+    [
+        (tau - b) * (tau - c) / ((a - b) * (a - c)),
+        (tau - a) * (tau - c) / ((b - a) * (b - c)),
+        (tau - a) * (tau - b) / ((c - a) * (c - b)),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lagrange;
+
+    /// The predictor's weights reproduce a quadratic exactly, inside and beyond their times.
+    #[test]
+    fn lagrange_weights_are_exact_on_quadratics() {
+        let q = |t: f64| 3.0 - 2.0 * t + 0.7 * t * t;
+        let at = [-0.3, -0.11, 0.0];
+        for tau in [-0.2, 0.05, 0.4] {
+            let w = lagrange(at, tau);
+            let p: f64 = w.iter().zip(at).map(|(w, a)| w * q(a)).sum();
+            assert!((p - q(tau)).abs() < 1e-12, "at {tau}: {p} against {}", q(tau));
+            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
     }
 }

@@ -86,6 +86,10 @@ pub struct Stats {
     pub window_substeps: u64,
     pub window_substep_rejections: u64,
     pub window_evaluations: u64,
+    /// Evaluations of a long window by its segments where bodies moved (`segments.rs`; not in
+    /// `window_evaluations`), and the segments they evaluated.
+    pub window_partial_evaluations: u64,
+    pub window_segment_evaluations: u64,
     /// Steps whose bodies were all integrated by substeps (`MultirateStats::mechanics_steps`).
     pub mechanics_steps: u64,
 }
