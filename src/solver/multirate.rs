@@ -787,8 +787,8 @@ impl Substepper<'_> {
         // The stage predictors. In a long window, from the last substep's values alone (the
         // quadratic through its start, stage and end, then through its start and this substep's
         // start and stage): the explicit step's f0 carries the stiff gears' fast components,
-        // which it multiplies by h. At 300 cars 11 156 evaluations of the whole window against
-        // 12 612 with the explicit step (`segments.rs` evaluates the rest by segments).
+        // which it multiplies by h. On the 300-car stop 18 015 window evaluations against
+        // 19 163 with the explicit step, on the 75-car 8909 against 9524.
         let tg = GAMMA * h;
         let mut ug: Vec<f64> = match previous {
             Some(p) => {

@@ -29,7 +29,7 @@ pub const MIN_SEGMENTS: usize = 4;
 /// convergence test), in every unknown, is not moved by that iteration: the increment is a
 /// thousandth of the body's tolerance, beside the 0.02 the iteration leaves
 /// (`NewtonOptions::estimated_error_tolerance`).
-pub const FROZEN_INCREMENT: f64 = 1e-2;
+pub const FROZEN_INCREMENT: f64 = 1e-3;
 
 /// The segments of a window: what each evaluates and which rows it gives.
 pub struct Segments {
