@@ -23,6 +23,10 @@
 //! Its Newton matrix is banded (`banded.rs`); `Block` holds the window's Jacobian block and
 //! refreshes a few bodies' columns by a small window's evaluations when a substep's Newton
 //! iteration slows.
+//!
+//! A long window (session 19, `segments.rs`): after a stage's first Newton iteration only the
+//! front's bodies still move, so later evaluations at the same time evaluate only the segments
+//! of 8 bodies that read a body that moved, and bodies far below their tolerance stay put.
 
 use super::banded::BandedLu;
 use super::segments::{freeze_converged, RowCache, Segments};
