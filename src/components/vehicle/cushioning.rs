@@ -393,22 +393,18 @@ impl CushioningUnit {
     }
 
     fn extension_and_rate(&self, io: &Io) -> (f64, f64) {
-        use eoc_cushioning_unit::port::{FRONT, FRONT_VELOCITY, REAR, REAR_VELOCITY};
-        (io.p(FRONT) - io.p(REAR), self.rate_share * (io.p(FRONT_VELOCITY) - io.p(REAR_VELOCITY)))
+        CUSHIONING_UNIT_PORTS.extension_and_rate(io, self.rate_share)
     }
 }
 
+const CUSHIONING_UNIT_PORTS: super::FlangePorts = {
+    use eoc_cushioning_unit::port::{FRONT, FRONT_VELOCITY, REAR, REAR_VELOCITY};
+    super::FlangePorts { front: FRONT, rear: REAR, front_velocity: FRONT_VELOCITY, rear_velocity: REAR_VELOCITY }
+};
+
 impl Component for CushioningUnit {
-    /// Both forces read all four ports.
     fn sparsity(&self) -> Option<Vec<(Out, In)>> {
-        use eoc_cushioning_unit::port::{FRONT, FRONT_VELOCITY, REAR, REAR_VELOCITY};
-        let mut v = Vec::new();
-        for o in [FRONT, REAR] {
-            for i in [FRONT, REAR, FRONT_VELOCITY, REAR_VELOCITY] {
-                v.push((Out::Flow(o), In::Port(i)));
-            }
-        }
-        Some(v)
+        Some(CUSHIONING_UNIT_PORTS.sparsity())
     }
     fn flows(&self, io: &mut Io) {
         use eoc_cushioning_unit::port::{FRONT, REAR};

@@ -10,7 +10,31 @@ mod coupler;
 pub mod cushioning;
 pub mod locomotive;
 
-use super::Kind;
+use super::{In, Io, Kind, Out};
+
+/// The ports of a force element between two flanges (a draft gear, an end-of-car cushioning
+/// unit), whose law reads the flanges' positions and the two bodies' velocities.
+#[derive(Clone, Copy)]
+struct FlangePorts {
+    front: usize,
+    rear: usize,
+    front_velocity: usize,
+    rear_velocity: usize,
+}
+
+impl FlangePorts {
+    /// Both forces read all four ports.
+    fn sparsity(self) -> Vec<(Out, In)> {
+        let inputs = [self.front, self.rear, self.front_velocity, self.rear_velocity];
+        [self.front, self.rear].into_iter().flat_map(|o| inputs.map(|i| (Out::Flow(o), In::Port(i)))).collect()
+    }
+
+    /// The extension d = s_front - s_rear and the element's deflection rate, `rate_share` of the
+    /// bodies' relative velocity (coupler.rs, "Deflection rate").
+    fn extension_and_rate(self, io: &Io, rate_share: f64) -> (f64, f64) {
+        (io.p(self.front) - io.p(self.rear), rate_share * (io.p(self.front_velocity) - io.p(self.rear_velocity)))
+    }
+}
 
 pub static KINDS: &[Kind] = &[
     car_body::car_body::KIND,
