@@ -241,7 +241,8 @@ fn segment_rows_are_the_whole_windows() {
     }
     ws.set_warm_start(&start);
     let mut by_segments = vec![f64::NAN; window.unknowns().len()];
-    let used = cache.evaluate(&sys, &mut ws, &segments, 1.0, &u_of(&moved), &moved, &d, &mut by_segments).unwrap();
+    let used =
+        cache.evaluate(&sys, &mut ws, &segments, None, 1.0, &u_of(&moved), &moved, &d, &mut by_segments).unwrap();
     assert!(used, "two moved bodies: the cache evaluates their segments");
     assert!(
         (1..=3).contains(&cache.segment_evaluations),
@@ -267,7 +268,78 @@ fn segment_rows_are_the_whole_windows() {
     for &b in &bodies {
         everywhere[sys.state_unknowns(b).start] += 0.001;
     }
-    let declined =
-        !cache.evaluate(&sys, &mut ws, &segments, 1.0, &u_of(&everywhere), &everywhere, &d, &mut by_segments).unwrap();
+    let declined = !cache
+        .evaluate(&sys, &mut ws, &segments, None, 1.0, &u_of(&everywhere), &everywhere, &d, &mut by_segments)
+        .unwrap();
     assert!(declined);
+}
+
+/// With the window's Jacobian block (`segments::Linear`), bodies that moved by less than
+/// `LINEAR_MOVE` of their tolerance change the rows by the block's linear model and only the
+/// segments that read a body that moved further are evaluated: those rows are bit for bit the
+/// whole window's, and every other row that the small moves changed is at least a hundred times
+/// closer to the whole window's than the unchanged row was.
+#[test]
+fn small_moves_change_the_rows_by_the_jacobian_block() {
+    use consist::solver::segments::{Linear, RowCache, Segments, LINEAR_MOVE};
+    let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
+    let (mut ws, x, d) = moving_state(&sys);
+    let bodies = sys.bodies();
+    let window = sys.window(&bodies);
+    let segments = Segments::new(&sys, &window).expect("78 bodies make segments");
+    let start = ws.warm_start();
+    let whole_rows = |ws: &mut consist::system::Workspace, x: &[f64]| {
+        ws.set_warm_start(&start);
+        let mut rows = vec![f64::NAN; window.unknowns().len()];
+        sys.window_residual(ws, 1.0, x, &d, &window, &mut rows).unwrap();
+        rows
+    };
+    let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
+    ws.set_warm_start(&start);
+    let Ok(jacobian) = consist::solver::multirate::window_jacobian(&sys, &mut ws, 1.0, &x, &d, &window) else {
+        panic!("the window Jacobian at a moving state")
+    };
+    let m = window.unknowns().len();
+    let pattern: Vec<Vec<usize>> = (0..m).map(|j| (0..m).filter(|&i| jacobian[(i, j)] != 0.0).collect()).collect();
+    let values: Vec<Vec<f64>> = (0..m).map(|j| pattern[j].iter().map(|&i| jacobian[(i, j)]).collect()).collect();
+    // Tolerances of 1 cm and 1 cm/s: every body moves 0.1 mm and 0.1 mm/s, alternately forwards
+    // and back (below LINEAR_MOVE; the stiff gears' fast components move so), two cars in the
+    // middle 5 cm and 10 cm/s (far above). (The linear model's error is second order: at 10 µm
+    // it is 10 times smaller still against the rows' change.)
+    let weights = vec![1e2; m];
+    const { assert!(1e-4 * 1e2 < LINEAR_MOVE && 5e-2 * 1e2 > LINEAR_MOVE) };
+    let mut moved = x.clone();
+    for (k, &b) in bodies.iter().enumerate() {
+        let r = sys.state_unknowns(b);
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let (ds, dv) = if (40..42).contains(&k) { (5e-2, 1e-1) } else { (sign * 1e-4, sign * 1e-4) };
+        moved[r.start] += ds;
+        moved[r.start + 1] += dv;
+    }
+    let before = whole_rows(&mut ws, &x);
+    let mut cache = RowCache::new();
+    cache.store(1.0, &u_of(&x), &before);
+    let linear = Linear { pattern: &pattern, values: &values, weights: &weights };
+    let mut rows = vec![f64::NAN; m];
+    ws.set_warm_start(&start);
+    let used =
+        cache.evaluate(&sys, &mut ws, &segments, Some(&linear), 1.0, &u_of(&moved), &moved, &d, &mut rows).unwrap();
+    assert!(used && cache.linear_evaluations == 1, "small moves everywhere: the linear model is used");
+    assert!((1..=3).contains(&cache.segment_evaluations), "{} segments evaluated", cache.segment_evaluations);
+    let reference = whole_rows(&mut ws, &moved);
+    let (mut exact, mut modelled) = (0, 0);
+    for (k, &i) in window.unknowns().iter().enumerate() {
+        let (got, want, old) = (rows[k], reference[k], before[k]);
+        if got.to_bits() == want.to_bits() {
+            exact += 1;
+        } else {
+            modelled += 1;
+            assert!(
+                (got - want).abs() <= 0.01 * (old - want).abs(),
+                "row `{}`: linear model {got}, whole window {want}, before the moves {old}",
+                sys.unknown_name(i)
+            );
+        }
+    }
+    assert!(exact >= 8 && modelled >= 100, "{exact} rows evaluated, {modelled} by the linear model");
 }

@@ -26,10 +26,11 @@
 //!
 //! A long window (session 19, `segments.rs`): after a stage's first Newton iteration only the
 //! front's bodies still move, so later evaluations at the same time evaluate only the segments
-//! of 8 bodies that read a body that moved, and bodies far below their tolerance stay put.
+//! of 8 bodies that read a body that moved, and bodies far below their tolerance stay put;
+//! bodies that moved little change the rows by the window's Jacobian block (session 20).
 
 use super::banded::BandedLu;
-use super::segments::{freeze_converged, RowCache, Segments};
+use super::segments::{freeze_converged, Linear, RowCache, Segments};
 use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
 use crate::system::{System, Window, Workspace};
@@ -71,6 +72,8 @@ pub struct MultirateStats {
     /// (`segments.rs`), with the segments they evaluated.
     pub partial_evaluations: u64,
     pub segment_evaluations: u64,
+    /// ... of which those that moved some rows by the window's linear model instead.
+    pub linear_evaluations: u64,
     /// Steps whose stages converged on the brake side alone and whose bodies were all
     /// integrated by substeps (`Multirate::use_all_bodies`); counted in `multirate_steps` too.
     pub mechanics_steps: u64,
@@ -684,6 +687,7 @@ impl Multirate {
         self.stats.window_evaluations += sub.evaluations;
         self.stats.partial_evaluations += sub.cache.partial_evaluations;
         self.stats.segment_evaluations += sub.cache.segment_evaluations;
+        self.stats.linear_evaluations += sub.cache.linear_evaluations;
         if let Some(f) = failure {
             return Err(f);
         }
@@ -838,7 +842,7 @@ impl Substepper<'_> {
         while it < newton.max_iterations {
             // An iterate the coupler nodes cannot be solved at is a failed iteration: a shorter
             // substep starts closer.
-            if let Err(StepFailure::Eval(_)) = self.eval_rows(t, x, &mut f, block.segments.as_ref()) {
+            if let Err(StepFailure::Eval(_)) = self.eval_rows(t, x, &mut f, Some(block)) {
                 return Ok(None);
             }
             let mut dx: Vec<f64> = (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]).collect();
@@ -873,7 +877,7 @@ impl Substepper<'_> {
             if dn < newton.increment_tolerance || (it > 0 && left < newton.estimated_error_tolerance) {
                 // The derivative by an evaluation at the solution, not from the stage equation:
                 // that one's error is Newton's over D h, and a substep can be short.
-                self.eval_rows(t, x, &mut f, block.segments.as_ref())?;
+                self.eval_rows(t, x, &mut f, Some(block))?;
                 return Ok(Some(f));
             }
             if it > 1 && rate > newton.fail_above_rate {
@@ -944,19 +948,17 @@ impl Substepper<'_> {
         self.eval_rows(t, u, out, None)
     }
 
-    /// The same, for a long window by its segments where only some of them read a body that
-    /// moved since the last evaluation at t (`segments.rs`).
-    fn eval_rows(
-        &mut self,
-        t: f64,
-        u: &[f64],
-        out: &mut [f64],
-        segments: Option<&Segments>,
-    ) -> Result<(), StepFailure> {
+    /// The same, for a long window (`block` with segments) by its segments where only some of
+    /// them read a body that moved since the last evaluation at t, and by the block's linear
+    /// model for the bodies that moved little (`segments.rs`).
+    fn eval_rows(&mut self, t: f64, u: &[f64], out: &mut [f64], block: Option<&Block>) -> Result<(), StepFailure> {
         self.set_point(t, u);
-        if let Some(segments) = segments {
+        let segments = block.and_then(|b| b.segments.as_ref().map(|s| (b, s)));
+        if let Some((block, segments)) = segments {
             let (sys, d) = (self.sys, self.d);
-            if self.cache.evaluate(sys, self.ws, segments, t, u, &self.x, d, out).map_err(StepFailure::Eval)? {
+            let linear = Linear { pattern: &block.pattern, values: &block.values, weights: &self.weights };
+            let by_segments = self.cache.evaluate(sys, self.ws, segments, Some(&linear), t, u, &self.x, d, out);
+            if by_segments.map_err(StepFailure::Eval)? {
                 return Ok(());
             }
         }

@@ -15,6 +15,13 @@
 //! `Substepper::stage` leaves unchanged the bodies whose Newton increment is far below the
 //! tolerance (`FROZEN_INCREMENT`), so that after the first iterations only the front's segments
 //! are evaluated.
+//!
+//! The first increment, though, moves every body a little: the stiff gears' fast components,
+//! alternating from car to car, which no predictor foresees. A body that moved by less than
+//! `LINEAR_MOVE` of its tolerance changes the rows by the window's Jacobian block instead (the
+//! linear model, `Linear`), so that only the segments that read a body that moved further are
+//! evaluated then too (session 20: on the 300-car stop 14 657 evaluations of the window of every
+//! body against 18 015).
 
 use crate::system::{EvalError, System, Window, Workspace};
 
@@ -30,6 +37,23 @@ pub const MIN_SEGMENTS: usize = 4;
 /// thousandth of the body's tolerance, beside the 0.02 the iteration leaves
 /// (`NewtonOptions::estimated_error_tolerance`).
 pub const FROZEN_INCREMENT: f64 = 1e-3;
+
+/// A member whose unknowns all moved by less than this since the cached evaluation, weighted by
+/// the tolerance, changes the rows by the Jacobian block's linear model instead of an evaluation
+/// (`RowCache::evaluate` with a `Linear`). The model's error is the Jacobian's error times the
+/// move: for a simplified Newton iteration that contracts at all, below the move itself, which
+/// is the 0.02 of the tolerance the iteration accepts as converged
+/// (`NewtonOptions::estimated_error_tolerance`).
+pub const LINEAR_MOVE: f64 = 2e-2;
+
+/// The window's Jacobian block and tolerance weights, for the rows' linear model.
+pub struct Linear<'a> {
+    /// Per window column, its rows (window indices) with an entry, and the entries.
+    pub pattern: &'a [Vec<usize>],
+    pub values: &'a [Vec<f64>],
+    /// Per window unknown, one over its tolerance.
+    pub weights: &'a [f64],
+}
 
 /// The segments of a window: what each evaluates and which rows it gives.
 pub struct Segments {
@@ -93,13 +117,17 @@ pub struct RowCache {
     t: f64,
     u: Vec<f64>,
     f: Vec<f64>,
-    /// Scratch: per member whether it moved, per segment whether it is evaluated.
+    /// Scratch: per member whether it moved and whether it moved beyond the linear model, per
+    /// segment whether it is evaluated.
     moved: Vec<bool>,
+    large: Vec<bool>,
     stale: Vec<bool>,
     segment_rows: Vec<f64>,
     /// Evaluations of some segments only, and the segments they evaluated.
     pub partial_evaluations: u64,
     pub segment_evaluations: u64,
+    /// Partial evaluations that moved some rows by the linear model.
+    pub linear_evaluations: u64,
 }
 
 impl Default for RowCache {
@@ -109,10 +137,12 @@ impl Default for RowCache {
             u: Vec::new(),
             f: Vec::new(),
             moved: Vec::new(),
+            large: Vec::new(),
             stale: Vec::new(),
             segment_rows: Vec::new(),
             partial_evaluations: 0,
             segment_evaluations: 0,
+            linear_evaluations: 0,
         }
     }
 }
@@ -137,14 +167,18 @@ impl RowCache {
 
     /// The window's rows at (t, u) into `out` by evaluating only the segments that read a body
     /// that moved since the last evaluation, when that evaluation was at time t and no more than
-    /// half the segments are to be evaluated. `x` is the point (`Substepper::set_point` at
-    /// (t, u)). Returns `Ok(false)` when the window is to be evaluated whole instead.
+    /// half the segments are to be evaluated. With `linear`, the bodies that moved by less than
+    /// `LINEAR_MOVE` change the other rows by the Jacobian block instead, and only the segments
+    /// that read a body that moved further are evaluated. `x` is the point
+    /// (`Substepper::set_point` at (t, u)). Returns `Ok(false)` when the window is to be
+    /// evaluated whole instead.
     #[allow(clippy::too_many_arguments)]
     pub fn evaluate(
         &mut self,
         sys: &System,
         ws: &mut Workspace,
         segments: &Segments,
+        linear: Option<&Linear>,
         t: f64,
         u: &[f64],
         x: &[f64],
@@ -159,19 +193,34 @@ impl RowCache {
         let n_members = segments.read_by.len();
         self.moved.clear();
         self.moved.resize(n_members, false);
+        self.large.clear();
+        self.large.resize(n_members, false);
         for (k, (a, b)) in u.iter().zip(&self.u).enumerate() {
             if a.to_bits() != b.to_bits() {
-                self.moved[segments.member_of[k]] = true;
+                let m = segments.member_of[k];
+                self.moved[m] = true;
+                self.large[m] |= linear.is_none_or(|l| ((a - b) * l.weights[k]).abs() >= LINEAR_MOVE || !a.is_finite());
             }
         }
         self.stale.clear();
         self.stale.resize(segments.len(), false);
-        for (m, _) in self.moved.iter().enumerate().filter(|(_, &moved)| moved) {
+        for (m, _) in self.large.iter().enumerate().filter(|(_, &large)| large) {
             segments.read_by[m].iter().for_each(|&s| self.stale[s] = true);
         }
         let n_stale = self.stale.iter().filter(|&&s| s).count();
         if 2 * n_stale > segments.len() {
             return Ok(false);
+        }
+        if let Some(l) = linear {
+            let mut used = false;
+            for k in (0..u.len()).filter(|&k| self.moved[segments.member_of[k]] && !self.large[segments.member_of[k]]) {
+                let delta = u[k] - self.u[k];
+                for (&r, &v) in l.pattern[k].iter().zip(&l.values[k]) {
+                    self.f[r] += v * delta;
+                }
+                used = true;
+            }
+            self.linear_evaluations += u64::from(used);
         }
         for s in (0..segments.len()).filter(|&s| self.stale[s]) {
             self.segment_rows.resize(segments.rows[s].len(), 0.0);

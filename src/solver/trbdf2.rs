@@ -90,6 +90,8 @@ pub struct Stats {
     /// `window_evaluations`), and the segments they evaluated.
     pub window_partial_evaluations: u64,
     pub window_segment_evaluations: u64,
+    /// ... of which those that moved some rows by the linear model (`segments::LINEAR_MOVE`).
+    pub window_linear_evaluations: u64,
     /// Steps whose bodies were all integrated by substeps (`MultirateStats::mechanics_steps`).
     pub mechanics_steps: u64,
 }
