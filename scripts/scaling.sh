@@ -41,14 +41,14 @@ echo
 python3 - "${summaries[@]}" <<'EOF'
 import json, sys
 
-print("| train | states | steps | rhs evaluations | bodies' substeps / their evaluations (+ by segments) | Jacobians (whole + bodies' columns) | Newton rejections | error rejections | wall time [s] | real-time factor | ms per step |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+print("| train | states | steps | rhs evaluations | bodies' substeps / their evaluations (+ by segments) | bodies evaluated in them | Jacobians (whole + bodies' columns) | Newton rejections | error rejections | wall time [s] | real-time factor | ms per step |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for path in sys.argv[1:]:
     s = json.load(open(path))
     st = s["solver"]
     print(
         f"| {s['model']} | {s['n_states']} | {s['steps']} | {st['rhs_evaluations']} "
-        f"| {st.get('window_substeps', 0)} / {st.get('window_evaluations', 0)} (+ {st.get('window_partial_evaluations', 0)}) | {st['jacobians']} + {st.get('motion_jacobians', 0)} "
+        f"| {st.get('window_substeps', 0)} / {st.get('window_evaluations', 0)} (+ {st.get('window_partial_evaluations', 0)}) | {st.get('window_body_evaluations', 0)} | {st['jacobians']} + {st.get('motion_jacobians', 0)} "
         f"| {st['rejected_newton']} | {st['rejected_error']} | {s['wall_time_s']:.2f} "
         f"| {s['real_time_factor']:.1f} | {1000 * s['wall_time_s'] / max(s['steps'], 1):.2f} |"
     )

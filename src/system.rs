@@ -86,6 +86,9 @@ pub struct Workspace {
     pub phase_evaluations: u64,
     /// How many times one block's components ran (inside the algebraic Newton-Raphson).
     pub block_evaluations: u64,
+    /// How many car bodies' components the window evaluations ran (`System::window_residual`):
+    /// the bodies' substeps' work, in units of one body.
+    pub window_body_evaluations: u64,
 }
 
 impl Workspace {
@@ -322,6 +325,7 @@ impl System {
             block_anchors: blocks.iter().map(|b| vec![f64::NAN; b.anchor_nets().len()]).collect(),
             phase_evaluations: 0,
             block_evaluations: 0,
+            window_body_evaluations: 0,
         }
     }
 

@@ -181,6 +181,7 @@ pub fn simulate_into(
     info.stats = integ.stepper.stats.clone();
     info.stats.phase_evaluations = integ.stepper.ws.phase_evaluations;
     info.stats.block_evaluations = integ.stepper.ws.block_evaluations;
+    info.stats.window_body_evaluations = integ.stepper.ws.window_body_evaluations;
     integ.multirate_stats(&mut info.stats);
     info.settings = settings;
     info.wall_time_s = wall.elapsed().as_secs_f64();

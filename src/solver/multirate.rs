@@ -66,6 +66,9 @@ pub struct MultirateStats {
     pub multirate_steps: u64,
     pub substeps: u64,
     pub substep_rejections: u64,
+    /// Jacobian blocks of a window by its own differences (one evaluation per colour, counted in
+    /// `window_evaluations`).
+    pub jacobians: u64,
     /// Evaluations of a window's rows (each costs its few bodies' components) ...
     pub window_evaluations: u64,
     /// ... and those of a long window that evaluated only the segments where a body moved
@@ -157,6 +160,7 @@ struct Block {
     /// substep's start (a Newton failure then shrinks the substep, else it recomputes them).
     valid: bool,
     fresh: bool,
+
     /// W = I - c J factorised, and its c.
     lu: Option<BandedLu>,
     lu_c: f64,
@@ -166,9 +170,9 @@ struct Block {
     member_of: Vec<usize>,
     member_unknowns: Vec<Vec<usize>>,
     member_neighbours: Vec<Vec<usize>>,
-    /// Per member, when used: the columns of it and its neighbours and the small window whose
-    /// rows those columns reach (`Substepper::refresh_near`).
-    near: std::collections::HashMap<usize, Near>,
+    /// Per set of members, when used: their columns and the small window whose rows those
+    /// columns reach (`Substepper::refresh_near`).
+    near: std::collections::HashMap<Vec<usize>, Near>,
     /// A long window's segments (`segments.rs`); `None` for a short one.
     segments: Option<Segments>,
 }
@@ -230,11 +234,16 @@ impl Block {
         self.lu.is_some()
     }
 
-    /// The columns of member `m` and its neighbours, and the window of the rows they reach.
-    fn ensure_near(&mut self, sys: &System, m: usize) {
-        if !self.near.contains_key(&m) {
-            let mut members: Vec<usize> = std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
-            members.sort_unstable();
+    /// Member `m` and its neighbours (sorted).
+    fn with_neighbours(&self, m: usize) -> Vec<usize> {
+        let mut members: Vec<usize> = std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
+        members.sort_unstable();
+        members
+    }
+
+    /// The columns of `members` (sorted) and the window of the rows they reach.
+    fn ensure_near(&mut self, sys: &System, members: &[usize]) {
+        if !self.near.contains_key(members) {
             let columns: Vec<usize> = members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
             let mut row_members: Vec<usize> =
                 columns.iter().flat_map(|&j| &self.pattern[j]).map(|&r| self.member_of[r]).collect();
@@ -255,7 +264,7 @@ impl Block {
                 .into_iter()
                 .map(|c| c.into_iter().map(|k| columns[k]).collect())
                 .collect();
-            self.near.insert(m, Near { colours, row_in_rows, columns, rows });
+            self.near.insert(members.to_vec(), Near { colours, row_in_rows, columns, rows });
         }
     }
 }
@@ -626,6 +635,7 @@ impl Multirate {
                     failure = Some(e.into());
                     break;
                 }
+                self.stats.jacobians += 1;
                 block.valid = true;
                 block.fresh = true;
                 block.lu = None;
@@ -862,7 +872,8 @@ impl Substepper<'_> {
                 refreshed = true;
                 let worst =
                     (0..m).max_by(|&a, &b| (dx[a] * self.weights[a]).abs().total_cmp(&(dx[b] * self.weights[b]).abs()));
-                self.refresh_near(t, x, &f, block, block.member_of[worst.unwrap_or(0)])?;
+                let members = block.with_neighbours(block.member_of[worst.unwrap_or(0)]);
+                self.refresh_near(t, x, block, &members)?;
                 block.lu = None;
                 if !block.factor(D * h, 0.0) {
                     return Ok(None);
@@ -889,24 +900,21 @@ impl Substepper<'_> {
         Ok(None)
     }
 
-    /// Recomputes the Jacobian columns of window member `member` and its neighbours at the
-    /// window's values `u` (rows `f` there), evaluating only the small window of the rows they
-    /// reach: a few bodies' components, not the window's.
-    fn refresh_near(
-        &mut self,
-        t: f64,
-        u: &[f64],
-        f: &[f64],
-        block: &mut Block,
-        member: usize,
-    ) -> Result<(), StepFailure> {
+    /// Recomputes the Jacobian columns of window members `members` (sorted) at the window's
+    /// values `u`, evaluating only the small window of the rows they reach: a few bodies'
+    /// components, not the window's. Its rows at `u` are evaluated too (the window's last rows
+    /// may hold the linear model's, `segments::Linear`, which differences must not see).
+    fn refresh_near(&mut self, t: f64, u: &[f64], block: &mut Block, members: &[usize]) -> Result<(), StepFailure> {
         let sys = self.sys;
-        block.ensure_near(sys, member);
-        let near = &block.near[&member];
+        block.ensure_near(sys, members);
+        let near = &block.near[members];
         let (colours, row_in_rows, columns, rows) = (&near.colours, &near.row_in_rows, &near.columns, &near.rows);
+        let mut f = vec![0.0; rows.unknowns().len()];
         let mut fp = vec![0.0; rows.unknowns().len()];
         // The point: the last evaluation's (reads at t), with the window at u.
         self.set_point(t, u);
+        self.evaluations += 1;
+        sys.window_residual(self.ws, t, &self.x, self.d, rows, &mut f).map_err(StepFailure::Eval)?;
         let mut new_values: Vec<(usize, Vec<f64>)> = Vec::new();
         for colour in colours {
             let mut deltas = Vec::with_capacity(colour.len());
@@ -920,8 +928,7 @@ impl Substepper<'_> {
             sys.window_residual(self.ws, t, &self.x, self.d, rows, &mut fp).map_err(StepFailure::Eval)?;
             for (&j, delta) in colour.iter().zip(deltas) {
                 let c = columns.iter().position(|&k| k == j).expect("a near column");
-                let values =
-                    block.pattern[j].iter().zip(&row_in_rows[c]).map(|(&r, &k)| (fp[k] - f[r]) / delta).collect();
+                let values = row_in_rows[c].iter().map(|&k| (fp[k] - f[k]) / delta).collect();
                 new_values.push((j, values));
                 self.x[self.unknowns[j]] = u[j];
             }

@@ -85,6 +85,8 @@ pub struct Stats {
     pub multirate_steps: u64,
     pub window_substeps: u64,
     pub window_substep_rejections: u64,
+    /// Jacobian blocks of a window by its own differences (`MultirateStats::jacobians`).
+    pub window_jacobians: u64,
     pub window_evaluations: u64,
     /// Evaluations of a long window by its segments where bodies moved (`segments.rs`; not in
     /// `window_evaluations`), and the segments they evaluated.
@@ -92,6 +94,9 @@ pub struct Stats {
     pub window_segment_evaluations: u64,
     /// ... of which those that moved some rows by the linear model (`segments::LINEAR_MOVE`).
     pub window_linear_evaluations: u64,
+    /// The car bodies all window evaluations ran, whole, by segments and small (the bodies'
+    /// substeps' work in units of one body's components).
+    pub window_body_evaluations: u64,
     /// Steps whose bodies were all integrated by substeps (`MultirateStats::mechanics_steps`).
     pub mechanics_steps: u64,
 }

@@ -147,6 +147,7 @@ impl System {
         w: &Window,
         out: &mut [f64],
     ) -> Result<(), EvalError> {
+        ws.window_body_evaluations += w.bodies().len() as u64;
         let y = &x[..self.n_states()];
         for &(i, zk) in &w.dae_reads {
             ws.z[zk] = x[i];

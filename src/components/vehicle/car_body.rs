@@ -160,7 +160,7 @@ struct Resisting {
 impl CarBody {
     /// The body's resisting forces at (s, v) with brake force `brake`.
     fn resisting(&self, s: f64, v: f64, brake: f64) -> Resisting {
-        let sigma = (v / self.standstill_velocity).tanh();
+        let sigma = super::tanh(v / self.standstill_velocity);
         let davis = self.davis_a * sigma + self.davis_b * v + self.davis_c * v * v.abs();
         let brake = brake.max(0.0) * sigma;
         let weight = self.mass * G;

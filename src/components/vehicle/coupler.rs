@@ -216,7 +216,7 @@ impl DraftGear {
             let rho = sign * r;
             // Static friction may widen the gap only as far as a zero unloading force.
             let factor = if u < 1.0 { self.friction_factor(r).min((1.0 + u) / (1.0 - u)) } else { 1.0 };
-            f += mid + half_gap * factor * (rho / self.hysteresis_velocity).tanh();
+            f += mid + half_gap * factor * super::tanh(rho / self.hysteresis_velocity);
             if x > h {
                 f += self.solid_damping * rho * ((x - h) / SOLID_DAMPING_RAMP).min(1.0);
             }

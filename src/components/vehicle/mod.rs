@@ -36,6 +36,21 @@ impl FlangePorts {
     }
 }
 
+/// tanh(x), the smooth sign of the vehicles' laws (a gear's loading/unloading switch, the
+/// standstill of resistance and brake forces), by one `exp`: `f64::tanh` (glibc's, an `expm1`
+/// and a division) was a fifth of an evaluation of the car bodies' rows, and this is about
+/// half its cost. Within 3e-16 of `f64::tanh` in absolute terms (`tests::tanh_is_libms`);
+/// these laws multiply it by a force, so the relative accuracy it gives up near 0 is not seen.
+#[inline]
+pub fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    // 1 - tanh(19.1) = 2 e^-38.2 is below half an ulp of 1.
+    if a > 19.1 {
+        return 1.0f64.copysign(x);
+    }
+    (1.0 - 2.0 / ((2.0 * a).exp() + 1.0)).copysign(x)
+}
+
 pub static KINDS: &[Kind] = &[
     car_body::car_body::KIND,
     coupler::draft_gear::KIND,
@@ -47,3 +62,22 @@ pub static KINDS: &[Kind] = &[
     locomotive::ecp_locomotive_brake_valve::KIND,
     locomotive::dp_radio::KIND,
 ];
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tanh_is_libms() {
+        let mut worst: f64 = 0.0;
+        for k in -400_000..=400_000 {
+            let x = k as f64 * 6.1e-5; // -24.4 .. 24.4, through the cut at 19.1
+            let (ours, libm) = (super::tanh(x), x.tanh());
+            worst = worst.max((ours - libm).abs());
+            assert_eq!(ours, -super::tanh(-x), "odd at {x}");
+        }
+        assert!(worst <= 3e-16, "largest difference {worst:e}");
+        assert_eq!(super::tanh(0.0), 0.0);
+        assert_eq!(super::tanh(1e300), 1.0);
+        assert_eq!(super::tanh(f64::NEG_INFINITY), -1.0);
+        assert!(super::tanh(f64::NAN).is_nan());
+    }
+}
