@@ -231,7 +231,7 @@ fn segment_rows_are_the_whole_windows() {
     };
     let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
     let mut cache = RowCache::new();
-    cache.store(1.0, &u_of(&x), &whole_rows(&mut ws, &x));
+    cache.store(&segments, None, 1.0, &u_of(&x), &x, &d, &whole_rows(&mut ws, &x));
     // Two neighbouring cars in the middle take up 5 mm more slack and move 1 cm/s faster.
     let mut moved = x.clone();
     for &b in &bodies[40..42] {
@@ -317,9 +317,16 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
         moved[r.start + 1] += dv;
     }
     let before = whole_rows(&mut ws, &x);
+    let linear = Linear {
+        pattern: &pattern,
+        values: &values,
+        reads: &[],
+        read_pattern: &[],
+        read_values: &[],
+        weights: &weights,
+    };
     let mut cache = RowCache::new();
-    cache.store(1.0, &u_of(&x), &before);
-    let linear = Linear { pattern: &pattern, values: &values, weights: &weights };
+    cache.store(&segments, Some(&linear), 1.0, &u_of(&x), &x, &d, &before);
     let mut rows = vec![f64::NAN; m];
     ws.set_warm_start(&start);
     let used =
@@ -342,4 +349,82 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
         }
     }
     assert!(exact >= 8 && modelled >= 100, "{exact} rows evaluated, {modelled} by the linear model");
+}
+
+/// Along a trajectory, a segment whose linear model passed its check at its last evaluation is
+/// given by the model at the next time, and the model's rows are as close to the evaluated ones
+/// as its check promised (`LAZY_DEFECT`, the defect weighted by the tolerance and times the age,
+/// within the 8 times a doubled period can grow it by).
+#[test]
+fn quiet_segments_follow_their_linear_model_in_time() {
+    use consist::solver::segments::{Linear, RowCache, Segments, LAZY_DEFECT};
+    let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
+    let (mut ws, x0, d) = moving_state(&sys);
+    let bodies = sys.bodies();
+    let window = sys.window(&bodies);
+    let segments = Segments::new(&sys, &window).expect("78 bodies make segments");
+    let start = ws.warm_start();
+    let rows_at = |ws: &mut consist::system::Workspace, t: f64, x: &[f64]| {
+        ws.set_warm_start(&start);
+        let mut rows = vec![f64::NAN; window.unknowns().len()];
+        sys.window_residual(ws, t, x, &d, &window, &mut rows).unwrap();
+        rows
+    };
+    let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
+    ws.set_warm_start(&start);
+    let Ok(jacobian) = consist::solver::multirate::window_jacobian(&sys, &mut ws, 1.0, &x0, &d, &window) else {
+        panic!("the window Jacobian at a moving state")
+    };
+    let m = window.unknowns().len();
+    let pattern: Vec<Vec<usize>> = (0..m).map(|j| (0..m).filter(|&i| jacobian[(i, j)] != 0.0).collect()).collect();
+    let values: Vec<Vec<f64>> = (0..m).map(|j| pattern[j].iter().map(|&i| jacobian[(i, j)]).collect()).collect();
+    let weights: Vec<f64> = u_of(&x0).iter().map(|u| 1.0 / (1e-6 + 1e-5 * u.abs())).collect();
+    let linear = Linear {
+        pattern: &pattern,
+        values: &values,
+        reads: &[],
+        read_pattern: &[],
+        read_values: &[],
+        weights: &weights,
+    };
+    // The bodies move along their derivatives at the start (the rows are d(s, v)/dt).
+    let f0 = rows_at(&mut ws, 1.0, &x0);
+    let at = |tau: f64| {
+        let mut x = x0.clone();
+        for (k, &i) in window.unknowns().iter().enumerate() {
+            x[i] += tau * f0[k];
+        }
+        x
+    };
+    let mut cache = RowCache::new();
+    cache.store(&segments, Some(&linear), 1.0, &u_of(&x0), &x0, &d, &f0);
+    let mut rows = vec![f64::NAN; m];
+    let dt = 1e-3;
+    // The next time: no model has been checked yet, so the cache declines; the whole rows there
+    // check every segment's model.
+    let x1 = at(dt);
+    ws.set_warm_start(&start);
+    assert!(!cache
+        .evaluate(&sys, &mut ws, &segments, Some(&linear), 1.0 + dt, &u_of(&x1), &x1, &d, &mut rows)
+        .unwrap());
+    let f1 = rows_at(&mut ws, 1.0 + dt, &x1);
+    cache.store(&segments, Some(&linear), 1.0 + dt, &u_of(&x1), &x1, &d, &f1);
+    let x2 = at(2.0 * dt);
+    ws.set_warm_start(&start);
+    let used = cache.evaluate(&sys, &mut ws, &segments, Some(&linear), 1.0 + 2.0 * dt, &u_of(&x2), &x2, &d, &mut rows);
+    assert!(used.unwrap(), "the models passed their checks: the cache gives the rows");
+    assert!(cache.modelled_segments >= 5, "{} of {} segments by their model", cache.modelled_segments, segments.len());
+    let f2 = rows_at(&mut ws, 1.0 + 2.0 * dt, &x2);
+    let changed = f2.iter().zip(&f1).filter(|(a, b)| a != b).count();
+    assert!(changed > m / 2, "the rows changed along the trajectory ({changed} of {m})");
+    for (k, &i) in window.unknowns().iter().enumerate() {
+        let defect = (rows[k] - f2[k]).abs() * weights[k] * dt;
+        assert!(
+            defect <= 8.0 * LAZY_DEFECT,
+            "row `{}`: {} against {} evaluated (defect {defect:.3e})",
+            sys.unknown_name(i),
+            rows[k],
+            f2[k]
+        );
+    }
 }

@@ -359,6 +359,7 @@ impl<'a> Integrator<'a> {
             stats.window_partial_evaluations = m.stats.partial_evaluations;
             stats.window_segment_evaluations = m.stats.segment_evaluations;
             stats.window_linear_evaluations = m.stats.linear_evaluations;
+            stats.window_modelled_segments = m.stats.modelled_segments;
             stats.window_jacobians = m.stats.jacobians;
             stats.mechanics_steps = m.stats.mechanics_steps;
         }

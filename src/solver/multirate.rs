@@ -77,6 +77,8 @@ pub struct MultirateStats {
     pub segment_evaluations: u64,
     /// ... of which those that moved some rows by the window's linear model instead.
     pub linear_evaluations: u64,
+    /// The segments given by their linear model in those.
+    pub modelled_segments: u64,
     /// Steps whose stages converged on the brake side alone and whose bodies were all
     /// integrated by substeps (`Multirate::use_all_bodies`); counted in `multirate_steps` too.
     pub mechanics_steps: u64,
@@ -175,6 +177,14 @@ struct Block {
     near: std::collections::HashMap<Vec<usize>, Near>,
     /// A long window's segments (`segments.rs`); `None` for a short one.
     segments: Option<Segments>,
+    /// The DAE unknowns outside the window its rows read; per read, its rows (window indices)
+    /// and the Jacobian's entries there (for the rows' linear model); the reads coloured.
+    reads: Vec<usize>,
+    read_pattern: Vec<Vec<usize>>,
+    read_values: Vec<Vec<f64>>,
+    read_colours: Vec<Vec<usize>>,
+    /// A long window's rows by segments, kept from step to step (`segments::RowCache`).
+    cache: RowCache,
 }
 
 /// A few bodies' Jacobian columns and the window of the rows they reach.
@@ -188,9 +198,19 @@ struct Near {
 }
 
 impl Block {
-    fn new(sys: &System, window: &Window, member_bodies: Vec<usize>, member_neighbours: Vec<Vec<usize>>) -> Block {
+    fn new(
+        sys: &System,
+        window: &Window,
+        reads: &[usize],
+        member_bodies: Vec<usize>,
+        member_neighbours: Vec<Vec<usize>>,
+    ) -> Block {
         let unknowns = window.unknowns();
         let pattern = block_pattern(sys, unknowns);
+        let read_pattern: Vec<Vec<usize>> = {
+            let columns = sys.patterns().dae_columns();
+            reads.iter().map(|&j| columns[j].iter().filter_map(|r| unknowns.binary_search(r).ok()).collect()).collect()
+        };
         let member_unknowns: Vec<Vec<usize>> = member_bodies
             .iter()
             .map(|&b| sys.state_unknowns(b).filter_map(|i| unknowns.binary_search(&i).ok()).collect())
@@ -202,6 +222,11 @@ impl Block {
         let segments = Segments::new(sys, window);
         Block {
             segments,
+            reads: reads.to_vec(),
+            read_values: read_pattern.iter().map(|rows| vec![0.0; rows.len()]).collect(),
+            read_colours: crate::compiler::colour_columns(&read_pattern, pattern.len(), |_| true),
+            read_pattern,
+            cache: RowCache::new(),
             colours: crate::compiler::colour_columns(&pattern, pattern.len(), |_| true),
             bandwidths: BandedLu::bandwidths(&pattern),
             values: pattern.iter().map(|rows| vec![0.0; rows.len()]).collect(),
@@ -232,6 +257,18 @@ impl Block {
         self.lu = w.factor().then_some(w);
         self.lu_c = c;
         self.lu.is_some()
+    }
+
+    /// The rows' linear model (`segments::Linear`) with tolerance weights `weights`.
+    fn linear<'b>(&'b self, weights: &'b [f64]) -> Linear<'b> {
+        Linear {
+            pattern: &self.pattern,
+            values: &self.values,
+            reads: &self.reads,
+            read_pattern: &self.read_pattern,
+            read_values: &self.read_values,
+            weights,
+        }
     }
 
     /// Member `m` and its neighbours (sorted).
@@ -404,6 +441,13 @@ impl Multirate {
                     block.values[b][k] = at.map_or(0.0, |p| values[p]);
                 }
             }
+            for (k, &j) in block.reads.iter().enumerate() {
+                let (rows, values) = column(j);
+                for (e, &r) in block.read_pattern[k].iter().enumerate() {
+                    let at = rows.iter().position(|&i| i == unknowns[r]);
+                    block.read_values[k][e] = at.map_or(0.0, |p| values[p]);
+                }
+            }
             block.valid = true;
             block.fresh = false;
             block.lu = None;
@@ -523,7 +567,7 @@ impl Multirate {
             .iter()
             .map(|&b| self.neighbours[b].iter().filter_map(|o| members.binary_search(o).ok()).collect())
             .collect();
-        let block = Block::new(sys, &window, member_bodies, member_neighbours);
+        let block = Block::new(sys, &window, &reads, member_bodies, member_neighbours);
         self.active = Some(Active { members, window, mask, reads, block, edge, edge_reads });
         true
     }
@@ -620,6 +664,7 @@ impl Multirate {
         let mut substeps: Vec<Substep> = Vec::new();
         let mut block = std::mem::take(&mut a.block);
         block.lu = None;
+        sub.cache = std::mem::take(&mut block.cache);
         let mut failure = None;
         while t < t_end - 1e-12 * t_end.abs().max(1.0) {
             if t + 1.05 * h >= t_end {
@@ -632,6 +677,10 @@ impl Multirate {
             sub.set_weights(&u, start.atol, start.rtol);
             if !block.valid {
                 if let Err(e) = sub.jacobian(t, &u, &block.pattern, &block.colours, &mut block.values) {
+                    failure = Some(e.into());
+                    break;
+                }
+                if let Err(e) = sub.read_jacobian(t, &u, &mut block) {
                     failure = Some(e.into());
                     break;
                 }
@@ -693,11 +742,13 @@ impl Multirate {
                 }
             }
         }
-        a.block = block;
         self.stats.window_evaluations += sub.evaluations;
-        self.stats.partial_evaluations += sub.cache.partial_evaluations;
-        self.stats.segment_evaluations += sub.cache.segment_evaluations;
-        self.stats.linear_evaluations += sub.cache.linear_evaluations;
+        self.stats.partial_evaluations += std::mem::take(&mut sub.cache.partial_evaluations);
+        self.stats.segment_evaluations += std::mem::take(&mut sub.cache.segment_evaluations);
+        self.stats.linear_evaluations += std::mem::take(&mut sub.cache.linear_evaluations);
+        self.stats.modelled_segments += std::mem::take(&mut sub.cache.modelled_segments);
+        block.cache = std::mem::take(&mut sub.cache);
+        a.block = block;
         if let Some(f) = failure {
             return Err(f);
         }
@@ -848,12 +899,19 @@ impl Substepper<'_> {
         let mut f = vec![0.0; m];
         let mut prev = f64::INFINITY;
         let mut refreshed = false;
+        let mut restarted = false;
         let mut it = 0;
         while it < newton.max_iterations {
             // An iterate the coupler nodes cannot be solved at is a failed iteration: a shorter
             // substep starts closer.
             if let Err(StepFailure::Eval(_)) = self.eval_rows(t, x, &mut f, Some(block)) {
                 return Ok(None);
+            }
+            // A segment's linear model replaced by its evaluation: the residual jumped, and the
+            // contraction is measured again from here (once a stage).
+            if std::mem::take(&mut self.cache.model_failed) && !restarted && it > 0 {
+                restarted = true;
+                (prev, it) = (f64::INFINITY, 0);
             }
             let mut dx: Vec<f64> = (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]).collect();
             block.lu.as_ref().expect("factorised").solve(&mut dx);
@@ -961,22 +1019,54 @@ impl Substepper<'_> {
     fn eval_rows(&mut self, t: f64, u: &[f64], out: &mut [f64], block: Option<&Block>) -> Result<(), StepFailure> {
         self.set_point(t, u);
         let segments = block.and_then(|b| b.segments.as_ref().map(|s| (b, s)));
+        let (sys, d) = (self.sys, self.d);
         if let Some((block, segments)) = segments {
-            let (sys, d) = (self.sys, self.d);
-            let linear = Linear { pattern: &block.pattern, values: &block.values, weights: &self.weights };
+            let linear = block.linear(&self.weights);
             let by_segments = self.cache.evaluate(sys, self.ws, segments, Some(&linear), t, u, &self.x, d, out);
             if by_segments.map_err(StepFailure::Eval)? {
                 return Ok(());
             }
         }
         self.evaluations += 1;
-        let result = self.sys.window_residual(self.ws, t, &self.x, self.d, self.window, out).map_err(StepFailure::Eval);
+        let result = sys.window_residual(self.ws, t, &self.x, d, self.window, out).map_err(StepFailure::Eval);
         match (&result, segments) {
-            (Ok(()), Some(_)) => self.cache.store(t, u, out),
+            (Ok(()), Some((block, segments))) => {
+                self.cache.store(segments, Some(&block.linear(&self.weights)), t, u, &self.x, d, out)
+            }
             (Err(_), _) => self.cache.clear(),
             _ => {}
         }
         result
+    }
+
+    /// The window's Jacobian in the reads outside it, by forward differences of the reads, one
+    /// evaluation per colour (for the rows' linear model in a long window only).
+    fn read_jacobian(&mut self, t: f64, u: &[f64], block: &mut Block) -> Result<(), StepFailure> {
+        if block.segments.is_none() || block.reads.is_empty() {
+            return Ok(());
+        }
+        let m = u.len();
+        let (mut f, mut fp) = (vec![0.0; m], vec![0.0; m]);
+        self.eval(t, u, &mut f)?;
+        for colour in &block.read_colours {
+            self.set_point(t, u);
+            let mut deltas = Vec::with_capacity(colour.len());
+            for &k in colour {
+                let i = block.reads[k];
+                let delta = (self.x[i].abs() * 1e-7).max(self.sys.unknown_scale(i) * 1e-7);
+                self.x[i] += delta;
+                deltas.push(delta);
+            }
+            self.evaluations += 1;
+            self.sys.window_residual(self.ws, t, &self.x, self.d, self.window, &mut fp).map_err(StepFailure::Eval)?;
+            for (&k, delta) in colour.iter().zip(deltas) {
+                for (e, &r) in block.read_pattern[k].iter().enumerate() {
+                    block.read_values[k][e] = (fp[r] - f[r]) / delta;
+                }
+            }
+        }
+        self.set_point(t, u);
+        Ok(())
     }
 
     /// The window's Jacobian block by forward differences, one evaluation per colour of its

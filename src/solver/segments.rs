@@ -46,11 +46,21 @@ pub const FROZEN_INCREMENT: f64 = 1e-3;
 /// (`NewtonOptions::estimated_error_tolerance`).
 pub const LINEAR_MOVE: f64 = 2e-2;
 
+/// A segment's linear model is trusted from its last evaluation for as long as its defect
+/// there (the model's rows against the evaluated ones), weighted by the tolerance and times the
+/// time since, stays below this: the error the model can have put into the bodies' states.
+pub const LAZY_DEFECT: f64 = 0.1;
+
 /// The window's Jacobian block and tolerance weights, for the rows' linear model.
 pub struct Linear<'a> {
     /// Per window column, its rows (window indices) with an entry, and the entries.
     pub pattern: &'a [Vec<usize>],
     pub values: &'a [Vec<f64>],
+    /// The DAE unknowns outside the window that its rows read, and per read its rows and
+    /// entries.
+    pub reads: &'a [usize],
+    pub read_pattern: &'a [Vec<usize>],
+    pub read_values: &'a [Vec<f64>],
     /// Per window unknown, one over its tolerance.
     pub weights: &'a [f64],
 }
@@ -64,6 +74,8 @@ pub struct Segments {
     member_of: Vec<usize>,
     /// Per member, the segments whose rows read its unknowns (its own and its neighbours').
     read_by: Vec<Vec<usize>>,
+    /// Per segment, the window unknowns its rows read (sorted).
+    columns: Vec<Vec<usize>>,
 }
 
 impl Segments {
@@ -99,7 +111,11 @@ impl Segments {
             .iter()
             .map(|w| w.unknowns().iter().map(|i| unknowns.binary_search(i).expect("a window unknown")).collect())
             .collect();
-        Some(Segments { windows, rows, member_of, read_by })
+        let mut seg_columns = vec![Vec::new(); n_segments];
+        for (k, &m) in member_of.iter().enumerate() {
+            read_by[m].iter().for_each(|&s| seg_columns[s].push(k));
+        }
+        Some(Segments { windows, rows, member_of, read_by, columns: seg_columns })
     }
 
     /// The number of segments.
@@ -111,23 +127,50 @@ impl Segments {
         self.windows.is_empty()
     }
 }
-/// The last evaluation of a window's rows, and where it was taken.
-pub struct RowCache {
-    /// Its time (NaN: none), the window's unknowns there, and its rows.
+/// A segment's last evaluation (its anchor): the time, the unknowns its rows read and the reads
+/// outside the window there, and its rows; and how long its linear model is trusted from it.
+struct Anchor {
     t: f64,
     u: Vec<f64>,
+    r: Vec<f64>,
     f: Vec<f64>,
-    /// Scratch: per member whether it moved and whether it moved beyond the linear model, per
-    /// segment whether it is evaluated.
-    moved: Vec<bool>,
+    period: f64,
+}
+
+/// The rows of a long window: each segment's last evaluation, and the rows of the segments that
+/// need none by their linear model from it (`Linear`).
+pub struct RowCache {
+    /// The last call's time (NaN: none) and window unknowns, against which the Newton
+    /// iteration's moves are measured.
+    t: f64,
+    u: Vec<f64>,
+    /// The discrete states the anchors were taken with: a change invalidates them.
+    d: Vec<f64>,
+    /// The window's rows as last given.
+    f: Vec<f64>,
+    anchors: Vec<Option<Anchor>>,
+    /// Per read, the segments whose rows read it (from `Linear::read_pattern`, on first use).
+    read_segments: Vec<Vec<usize>>,
+    /// Per segment, its reads (indices into `Linear::reads`).
+    segment_reads: Vec<Vec<usize>>,
+    /// Per segment, the linear model's terms: (its row's position, the column's position among
+    /// its columns, the column, the entry's index in the column), and the same for its reads.
+    terms: Vec<Vec<[usize; 4]>>,
+    read_terms: Vec<Vec<[usize; 4]>>,
+    /// Scratch: per member whether it moved beyond the linear model, per segment whether it is
+    /// evaluated.
     large: Vec<bool>,
     stale: Vec<bool>,
     segment_rows: Vec<f64>,
     /// Evaluations of some segments only, and the segments they evaluated.
     pub partial_evaluations: u64,
     pub segment_evaluations: u64,
-    /// Partial evaluations that moved some rows by the linear model.
+    /// Partial evaluations that gave some rows by the linear model, and the segments so given.
     pub linear_evaluations: u64,
+    pub modelled_segments: u64,
+    /// Set when a segment's linear model failed its check (`LAZY_DEFECT`): the rows just
+    /// given differ from the model's by more than a Newton iteration's change.
+    pub model_failed: bool,
 }
 
 impl Default for RowCache {
@@ -135,14 +178,21 @@ impl Default for RowCache {
         RowCache {
             t: f64::NAN,
             u: Vec::new(),
+            d: Vec::new(),
             f: Vec::new(),
-            moved: Vec::new(),
+            anchors: Vec::new(),
+            read_segments: Vec::new(),
+            segment_reads: Vec::new(),
+            terms: Vec::new(),
+            read_terms: Vec::new(),
             large: Vec::new(),
             stale: Vec::new(),
             segment_rows: Vec::new(),
             partial_evaluations: 0,
             segment_evaluations: 0,
             linear_evaluations: 0,
+            modelled_segments: 0,
+            model_failed: false,
         }
     }
 }
@@ -152,26 +202,151 @@ impl RowCache {
         RowCache::default()
     }
 
-    /// Records a whole evaluation of the window's rows `f` at (t, u).
-    pub fn store(&mut self, t: f64, u: &[f64], f: &[f64]) {
+    /// Records a whole evaluation of the window's rows `f` at (t, u), the point `x` and the
+    /// discrete states `d`: every segment's anchor (after checking the linear model against it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn store(
+        &mut self,
+        segments: &Segments,
+        linear: Option<&Linear>,
+        t: f64,
+        u: &[f64],
+        x: &[f64],
+        d: &[f64],
+        f: &[f64],
+    ) {
+        self.check_discrete(segments, d);
+        if let Some(l) = linear {
+            self.ensure_reads(segments, l);
+        }
         self.t = t;
         self.u.clear();
         self.u.extend_from_slice(u);
         self.f.clear();
         self.f.extend_from_slice(f);
+        for s in 0..segments.len() {
+            self.anchor(segments, linear, s, t, u, x);
+        }
     }
 
     pub fn clear(&mut self) {
         self.t = f64::NAN;
+        self.anchors.iter_mut().for_each(|a| *a = None);
     }
 
-    /// The window's rows at (t, u) into `out` by evaluating only the segments that read a body
-    /// that moved since the last evaluation, when that evaluation was at time t and no more than
-    /// half the segments are to be evaluated. With `linear`, the bodies that moved by less than
-    /// `LINEAR_MOVE` change the other rows by the Jacobian block instead, and only the segments
-    /// that read a body that moved further are evaluated. `x` is the point
-    /// (`Substepper::set_point` at (t, u)). Returns `Ok(false)` when the window is to be
-    /// evaluated whole instead.
+    /// Drops the anchors when the discrete states changed (the rows are another function).
+    fn check_discrete(&mut self, segments: &Segments, d: &[f64]) {
+        let same = self.d.len() == d.len() && self.d.iter().zip(d).all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same || self.anchors.len() != segments.len() {
+            self.d.clear();
+            self.d.extend_from_slice(d);
+            self.anchors.clear();
+            self.anchors.resize_with(segments.len(), || None);
+            self.t = f64::NAN;
+        }
+    }
+
+    /// The reads of each segment, from the linear model's pattern (once).
+    fn ensure_reads(&mut self, segments: &Segments, linear: &Linear) {
+        if self.read_segments.len() == linear.reads.len() && self.segment_reads.len() == segments.len() {
+            return;
+        }
+        self.segment_reads = vec![Vec::new(); segments.len()];
+        self.read_segments = linear
+            .read_pattern
+            .iter()
+            .map(|rows| {
+                let mut segs: Vec<usize> = rows.iter().map(|&r| segments.member_of[r] / SEGMENT_BODIES).collect();
+                segs.sort_unstable();
+                segs.dedup();
+                segs
+            })
+            .collect();
+        for (k, segs) in self.read_segments.iter().enumerate() {
+            segs.iter().for_each(|&s| self.segment_reads[s].push(k));
+        }
+        let terms_of = |s: usize, columns: &[usize], pattern: &[Vec<usize>]| -> Vec<[usize; 4]> {
+            let rows = &segments.rows[s];
+            let mut terms = Vec::new();
+            for (c, &j) in columns.iter().enumerate() {
+                for (e, r) in pattern[j].iter().enumerate() {
+                    if let Some(p) = rows.iter().position(|q| q == r) {
+                        terms.push([p, c, j, e]);
+                    }
+                }
+            }
+            terms
+        };
+        self.terms = (0..segments.len()).map(|s| terms_of(s, &segments.columns[s], linear.pattern)).collect();
+        self.read_terms =
+            (0..segments.len()).map(|s| terms_of(s, &self.segment_reads[s], linear.read_pattern)).collect();
+    }
+
+    /// Segment `s`'s rows by the linear model from its anchor, at window unknowns u and point x,
+    /// into `out` (its rows, in `Segments::rows` order).
+    fn model(&self, linear: &Linear, s: usize, u: &[f64], x: &[f64], out: &mut Vec<f64>) {
+        let a = self.anchors[s].as_ref().expect("an anchor");
+        out.clear();
+        out.extend_from_slice(&a.f);
+        for &[p, c, j, e] in &self.terms[s] {
+            out[p] += linear.values[j][e] * (u[j] - a.u[c]);
+        }
+        for &[p, c, k, e] in &self.read_terms[s] {
+            out[p] += linear.read_values[k][e] * (x[linear.reads[k]] - a.r[c]);
+        }
+    }
+
+    /// Makes `self.f`'s rows of segment `s` (just evaluated at (t, u), point x) its anchor.
+    /// Before, the linear model from the old anchor is checked against them: its defect, times
+    /// the time it was trusted and weighted by the tolerance, sets how long the new one is.
+    fn anchor(&mut self, segments: &Segments, linear: Option<&Linear>, s: usize, t: f64, u: &[f64], x: &[f64]) {
+        let rows = &segments.rows[s];
+        let mut period = 0.0;
+        if let (Some(l), Some(old)) = (linear, self.anchors[s].as_ref()) {
+            let age = t - old.t;
+            period = if age < 0.0 { 0.0 } else { old.period };
+            if age > 0.0 {
+                let mut modelled = std::mem::take(&mut self.segment_rows);
+                self.model(l, s, u, x, &mut modelled);
+                let defect = rows
+                    .iter()
+                    .zip(&modelled)
+                    .map(|(&r, &m)| ((self.f[r] - m) * l.weights[r]).abs())
+                    .fold(0.0, f64::max)
+                    * age;
+                self.segment_rows = modelled;
+                // The defect grows as the square of the time from the anchor, its integral as
+                // the cube. A model that failed is not used again until one passes.
+                self.model_failed |= defect > LAZY_DEFECT;
+                period = if defect > LAZY_DEFECT {
+                    0.0
+                } else if defect > 0.0 {
+                    age * (0.9 * (LAZY_DEFECT / defect).cbrt()).min(2.0)
+                } else {
+                    2.0 * age
+                };
+            }
+        }
+        let (u_cols, r_reads) = match linear {
+            Some(l) => (
+                segments.columns[s].iter().map(|&j| u[j]).collect(),
+                self.segment_reads.get(s).map_or(Vec::new(), |rs| rs.iter().map(|&k| x[l.reads[k]]).collect()),
+            ),
+            None => (segments.columns[s].iter().map(|&j| u[j]).collect(), Vec::new()),
+        };
+        let f = rows.iter().map(|&r| self.f[r]).collect();
+        self.anchors[s] = Some(Anchor { t, u: u_cols, r: r_reads, f, period });
+    }
+
+    /// The window's rows at (t, u) into `out`, evaluating only the segments that need it, when
+    /// no more than half of them do; `x` is the point (`Substepper::set_point` at (t, u)), `d`
+    /// the discrete states. Returns `Ok(false)` when the window is to be evaluated whole instead.
+    ///
+    /// Without `linear`, a segment is evaluated when something its rows read changed since its
+    /// last evaluation, at the same time only. With it, a segment is evaluated when it reads a
+    /// body that moved by `LINEAR_MOVE` of its tolerance or more since the last call at this
+    /// time (the Newton iteration's moves), or when its linear model's period is over; the other
+    /// segments' rows are their linear model from their last evaluation.
     #[allow(clippy::too_many_arguments)]
     pub fn evaluate(
         &mut self,
@@ -185,21 +360,25 @@ impl RowCache {
         d: &[f64],
         out: &mut [f64],
     ) -> Result<bool, EvalError> {
-        // Exact equality: the cache holds the rows at this point only.
+        self.check_discrete(segments, d);
+        if let Some(l) = linear {
+            self.ensure_reads(segments, l);
+        }
+        // Exact equality: the moves are measured from the last call at this very time.
         #[allow(clippy::float_cmp)]
-        if self.t != t || self.u.len() != u.len() {
+        let same_t = self.t == t && self.u.len() == u.len();
+        if (!same_t && linear.is_none()) || self.f.len() != u.len() {
             return Ok(false);
         }
         let n_members = segments.read_by.len();
-        self.moved.clear();
-        self.moved.resize(n_members, false);
         self.large.clear();
         self.large.resize(n_members, false);
-        for (k, (a, b)) in u.iter().zip(&self.u).enumerate() {
-            if a.to_bits() != b.to_bits() {
-                let m = segments.member_of[k];
-                self.moved[m] = true;
-                self.large[m] |= linear.is_none_or(|l| ((a - b) * l.weights[k]).abs() >= LINEAR_MOVE || !a.is_finite());
+        if same_t {
+            for (k, (a, b)) in u.iter().zip(&self.u).enumerate() {
+                if a.to_bits() != b.to_bits() {
+                    let big = linear.is_none_or(|l| ((a - b) * l.weights[k]).abs() >= LINEAR_MOVE || !a.is_finite());
+                    self.large[segments.member_of[k]] |= big;
+                }
             }
         }
         self.stale.clear();
@@ -207,22 +386,36 @@ impl RowCache {
         for (m, _) in self.large.iter().enumerate().filter(|(_, &large)| large) {
             segments.read_by[m].iter().for_each(|&s| self.stale[s] = true);
         }
+        for (s, a) in self.anchors.iter().enumerate() {
+            match a {
+                None => self.stale[s] = true,
+                // An anchor from a later time is a failed attempt's: not a model for earlier.
+                Some(a) if linear.is_some() && (t < a.t || t - a.t > a.period) => self.stale[s] = true,
+                _ => {}
+            }
+        }
         let n_stale = self.stale.iter().filter(|&&s| s).count();
         if 2 * n_stale > segments.len() {
             return Ok(false);
         }
         if let Some(l) = linear {
-            let mut used = false;
-            for k in (0..u.len()).filter(|&k| self.moved[segments.member_of[k]] && !self.large[segments.member_of[k]]) {
-                let delta = u[k] - self.u[k];
-                for (&r, &v) in l.pattern[k].iter().zip(&l.values[k]) {
-                    self.f[r] += v * delta;
+            let mut modelled = std::mem::take(&mut self.segment_rows);
+            let mut any = false;
+            for s in (0..segments.len()).filter(|&s| !self.stale[s]) {
+                self.model(l, s, u, x, &mut modelled);
+                for (&r, &v) in segments.rows[s].iter().zip(&modelled) {
+                    any |= self.f[r].to_bits() != v.to_bits();
+                    self.f[r] = v;
                 }
-                used = true;
+                self.modelled_segments += 1;
             }
-            self.linear_evaluations += u64::from(used);
+            self.segment_rows = modelled;
+            self.linear_evaluations += u64::from(any);
         }
-        for s in (0..segments.len()).filter(|&s| self.stale[s]) {
+        for s in 0..segments.len() {
+            if !self.stale[s] {
+                continue;
+            }
             self.segment_rows.resize(segments.rows[s].len(), 0.0);
             if let Err(e) = sys.window_residual(ws, t, x, d, &segments.windows[s], &mut self.segment_rows) {
                 self.clear();
@@ -231,9 +424,11 @@ impl RowCache {
             for (&r, &v) in segments.rows[s].iter().zip(&self.segment_rows) {
                 self.f[r] = v;
             }
+            self.anchor(segments, linear, s, t, u, x);
             self.segment_evaluations += 1;
         }
         self.partial_evaluations += 1;
+        self.t = t;
         self.u.copy_from_slice(u);
         out.copy_from_slice(&self.f);
         Ok(true)

@@ -94,6 +94,8 @@ pub struct Stats {
     pub window_segment_evaluations: u64,
     /// ... of which those that moved some rows by the linear model (`segments::LINEAR_MOVE`).
     pub window_linear_evaluations: u64,
+    /// The segments those gave by their linear model.
+    pub window_modelled_segments: u64,
     /// The car bodies all window evaluations ran, whole, by segments and small (the bodies'
     /// substeps' work in units of one body's components).
     pub window_body_evaluations: u64,
