@@ -676,11 +676,14 @@ impl Multirate {
             }
             sub.set_weights(&u, start.atol, start.rtol);
             if !block.valid {
-                if let Err(e) = sub.jacobian(t, &u, &block.pattern, &block.colours, &mut block.values) {
-                    failure = Some(e.into());
-                    break;
-                }
-                if let Err(e) = sub.read_jacobian(t, &u, &mut block) {
+                let rows = match sub.jacobian(t, &u, &block.pattern, &block.colours, &mut block.values) {
+                    Ok(rows) => rows,
+                    Err(e) => {
+                        failure = Some(e.into());
+                        break;
+                    }
+                };
+                if let Err(e) = sub.read_jacobian(t, &u, &rows, &mut block) {
                     failure = Some(e.into());
                     break;
                 }
@@ -788,6 +791,7 @@ pub fn window_jacobian(
     let colours = crate::compiler::colour_columns(&pattern, pattern.len(), |_| true);
     let mut values: Vec<Vec<f64>> = pattern.iter().map(|rows| vec![0.0; rows.len()]).collect();
     sub.jacobian(t, &u, &pattern, &colours, &mut values)?;
+    // (The base rows it returns are not needed here.)
     let mut jac = DMatrix::zeros(u.len(), u.len());
     for (b, rows) in pattern.iter().enumerate() {
         for (k, &a) in rows.iter().enumerate() {
@@ -1039,15 +1043,14 @@ impl Substepper<'_> {
         result
     }
 
-    /// The window's Jacobian in the reads outside it, by forward differences of the reads, one
-    /// evaluation per colour (for the rows' linear model in a long window only).
-    fn read_jacobian(&mut self, t: f64, u: &[f64], block: &mut Block) -> Result<(), StepFailure> {
+    /// The window's Jacobian in the reads outside it, by forward differences of the reads from
+    /// the rows `f` at (t, u), one evaluation per colour (for the rows' linear model in a long
+    /// window only).
+    fn read_jacobian(&mut self, t: f64, u: &[f64], f: &[f64], block: &mut Block) -> Result<(), StepFailure> {
         if block.segments.is_none() || block.reads.is_empty() {
             return Ok(());
         }
-        let m = u.len();
-        let (mut f, mut fp) = (vec![0.0; m], vec![0.0; m]);
-        self.eval(t, u, &mut f)?;
+        let mut fp = vec![0.0; u.len()];
         for colour in &block.read_colours {
             self.set_point(t, u);
             let mut deltas = Vec::with_capacity(colour.len());
@@ -1078,7 +1081,7 @@ impl Substepper<'_> {
         pattern: &[Vec<usize>],
         colours: &[Vec<usize>],
         values: &mut [Vec<f64>],
-    ) -> Result<(), StepFailure> {
+    ) -> Result<Vec<f64>, StepFailure> {
         let m = u.len();
         let mut f = vec![0.0; m];
         self.eval(t, u, &mut f)?;
@@ -1099,7 +1102,7 @@ impl Substepper<'_> {
                 up[j] = u[j];
             }
         }
-        Ok(())
+        Ok(f)
     }
 }
 

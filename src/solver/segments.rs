@@ -157,10 +157,12 @@ pub struct RowCache {
     /// its columns, the column, the entry's index in the column), and the same for its reads.
     terms: Vec<Vec<[usize; 4]>>,
     read_terms: Vec<Vec<[usize; 4]>>,
-    /// Scratch: per member whether it moved beyond the linear model, per segment whether it is
-    /// evaluated.
+    /// Scratch: per member whether it moved beyond the linear model and whether it moved at
+    /// all, per segment whether it is evaluated and whether its model is to be computed.
     large: Vec<bool>,
+    moved: Vec<bool>,
     stale: Vec<bool>,
+    dirty: Vec<bool>,
     segment_rows: Vec<f64>,
     /// Evaluations of some segments only, and the segments they evaluated.
     pub partial_evaluations: u64,
@@ -186,7 +188,9 @@ impl Default for RowCache {
             terms: Vec::new(),
             read_terms: Vec::new(),
             large: Vec::new(),
+            moved: Vec::new(),
             stale: Vec::new(),
+            dirty: Vec::new(),
             segment_rows: Vec::new(),
             partial_evaluations: 0,
             segment_evaluations: 0,
@@ -373,10 +377,13 @@ impl RowCache {
         let n_members = segments.read_by.len();
         self.large.clear();
         self.large.resize(n_members, false);
+        self.moved.clear();
+        self.moved.resize(n_members, !same_t);
         if same_t {
             for (k, (a, b)) in u.iter().zip(&self.u).enumerate() {
                 if a.to_bits() != b.to_bits() {
                     let big = linear.is_none_or(|l| ((a - b) * l.weights[k]).abs() >= LINEAR_MOVE || !a.is_finite());
+                    self.moved[segments.member_of[k]] = true;
                     self.large[segments.member_of[k]] |= big;
                 }
             }
@@ -401,7 +408,14 @@ impl RowCache {
         if let Some(l) = linear {
             let mut modelled = std::mem::take(&mut self.segment_rows);
             let mut any = false;
-            for s in (0..segments.len()).filter(|&s| !self.stale[s]) {
+            // A segment none of whose bodies moved since the last call at this time keeps the
+            // rows it was given then.
+            self.dirty.clear();
+            self.dirty.resize(segments.len(), false);
+            for (m, _) in self.moved.iter().enumerate().filter(|(_, &moved)| moved) {
+                segments.read_by[m].iter().for_each(|&s| self.dirty[s] = true);
+            }
+            for s in (0..segments.len()).filter(|&s| !self.stale[s] && self.dirty[s]) {
                 self.model(l, s, u, x, &mut modelled);
                 for (&r, &v) in segments.rows[s].iter().zip(&modelled) {
                     any |= self.f[r].to_bits() != v.to_bits();
