@@ -94,18 +94,25 @@ impl BandedLu {
 
     /// Solves A x = b in place with the factorisation.
     pub fn solve(&self, b: &mut [f64]) {
-        let m = self.m;
+        let (m, kl, width) = (self.m, self.kl, self.width);
+        // Row i's entry in column c sits at i * width + c + kl - i: column k's entries below
+        // the diagonal step by width - 1.
         for k in 0..m {
             b.swap(k, self.pivots[k]);
-            for i in k + 1..=(k + self.kl).min(m.saturating_sub(1)) {
-                b[i] -= self.values[self.at(i, k)] * b[k];
+            let bk = b[k];
+            if bk != 0.0 {
+                let last = (k + kl).min(m - 1);
+                for (j, i) in (k + 1..=last).enumerate() {
+                    b[i] -= self.values[k * width + kl + (j + 1) * (width - 1)] * bk;
+                }
             }
         }
         for k in (0..m).rev() {
-            let right = (k + self.kl + self.ku).min(m - 1);
-            let row = &self.values[self.at(k, k)..=self.at(k, right)];
-            let s: f64 = b[k] - row[1..].iter().zip(&b[k + 1..=right]).map(|(a, x)| a * x).sum::<f64>();
-            b[k] = s / row[0];
+            let right = (k + kl + self.ku).min(m - 1);
+            let start = k * width + kl;
+            let row = &self.values[start..=start + (right - k)];
+            let s: f64 = row[1..].iter().zip(&b[k + 1..=right]).map(|(a, x)| a * x).sum::<f64>();
+            b[k] = (b[k] - s) / row[0];
         }
     }
 }
