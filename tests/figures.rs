@@ -41,8 +41,9 @@ const DISTANCE_TOL_M: f64 = 0.5;
 ///
 /// (the RMS norm before the Newton step cap gave 57.7 kN at 1e-5).
 const COMPRESSION_TOL_REL: f64 = 0.015;
-/// Peak coupler tension, train-wide: within 5 % (loose, see `Train::peak_tension_kn`).
-const TENSION_TOL_REL: f64 = 0.05;
+/// Peak coupler forces from 10 ms samples: within 1 %
+/// (`train_75_peak_coupler_forces_converge_with_the_sampling`).
+const PEAK_TOL_REL: f64 = 0.01;
 /// Time to recharge every auxiliary reservoir to 89.5 psig after the release: within 0.5 s
 /// (the run samples every 0.1 s).
 const RECHARGE_TOL_S: f64 = 0.5;
@@ -60,11 +61,9 @@ struct Train {
     peak_compression_coupler: usize,
     /// ... give or take this many couplers (see CONVENTIONAL).
     peak_compression_coupler_tol: usize,
-    /// `stop` scenario: the largest tension of any coupler, kN. SUSPECT, under investigation
-    /// (issue 7): the couplers' peak tensions look numerically unconverged. They alternate from
-    /// coupler to coupler (ECP couplers 10-13: 170.4, 193.1, 170.4, 182.2 kN) and move with the
-    /// pipe mesh. So only the train-wide peak is pinned, loosely (TENSION_TOL_REL), and not the
-    /// coupler it occurs at (the runner-up is within 0.5 % of it, elsewhere in the train).
+    /// `stop` scenario: the largest tension of any coupler in the 0.1 s samples, kN, as the
+    /// baseline binary wrote it. Not checked against a run: it falls between samples (session
+    /// 20, `train_75_peak_coupler_forces_converge_with_the_sampling` pins the converged peak).
     peak_tension_kn: f64,
     /// `default` scenario (release at 80 s), s after the release.
     recharge_time_s: f64,
@@ -176,8 +175,16 @@ impl Checks {
 /// One run of a train model through one of its scenarios, and its figures (the release for the
 /// recharge time is the scenario's last command, as in `consist compare`).
 fn run_train(model: &str, scenario_name: &str) -> (TrainFigures, Option<f64>) {
+    run_train_sampled(model, scenario_name, None)
+}
+
+/// The same, with the scenario's samples every `sample_s` instead of its own.
+fn run_train_sampled(model: &str, scenario_name: &str, sample_s: Option<f64>) -> (TrainFigures, Option<f64>) {
     let (flat, sys) = load(&repo(&format!("models/{model}.yaml")));
-    let sc = scenario(&flat, scenario_name);
+    let mut sc = scenario(&flat, scenario_name);
+    if let Some(dt) = sample_s {
+        sc.sample_s = dt;
+    }
     let release = last_command_s(&sc);
     let run = simulate_recorded(&sys, &sc);
     let figures = consist::train::figures(&sys, &run, release).unwrap_or_else(|| panic!("{model}: not a train"));
@@ -229,12 +236,45 @@ fn train_75_stop_figures_match_the_baseline() {
             pin.peak_compression_coupler,
             pin.peak_compression_coupler_tol,
         );
-        // Suspect figure (issue 7): train-wide peak only, 5 %; its coupler is printed, not pinned.
+        // The peak tension of the 0.1 s samples is not checked: it falls between samples
+        // (`train_75_peak_coupler_forces_converge_with_the_sampling`). Printed only.
+        println!("{m} stop: peak coupler tension of the 0.1 s samples {tension:.1} kN at coupler {kt}");
+    }
+    checks.finish();
+}
+
+/// The converged peak coupler forces of the `stop` scenario, from samples every 10 ms. The peak
+/// tensions of the 0.1 s samples (the issue's suspect figure, alternating from coupler to
+/// coupler, moving with the pipe mesh) fall between samples: on the conventional train they
+/// read 227.2 / 233.2 kN at rtol 1e-5 / 2e-6 (the previous solver 229.5 / 235.1), and every
+/// 10 ms or 2 ms 241.5-242.1 kN in both solvers, at both tolerances, single-rate 242.0 (session
+/// 20). The ECP train's peak compression is the head end's jerk at the stop, 68.5 kN at 95.85 s,
+/// which the 0.1 s samples see as 57.0 kN. Pinned within 1 %: the spread of the values at
+/// 10 ms and 2 ms sampling, rtol 1e-5 and 2e-6, multirate and single-rate, is at most 0.4 %.
+#[test]
+fn train_75_peak_coupler_forces_converge_with_the_sampling() {
+    // (model, peak tension kN, peak compression kN)
+    let pins = [(ECP.model, 243.3, 68.49), (CONVENTIONAL.model, 241.8, 128.14)];
+    let runs = std::thread::scope(|s| {
+        let handles: Vec<_> =
+            pins.iter().map(|&(m, _, _)| s.spawn(move || run_train_sampled(m, "stop", Some(0.01)))).collect();
+        handles.into_iter().map(|h| h.join().expect("run panicked")).collect::<Vec<_>>()
+    });
+    let mut checks = Checks::default();
+    for ((m, tension_kn, compression_kn), (f, _)) in pins.into_iter().zip(&runs) {
+        let ((_, compression), (kt, tension)) = peaks(f);
         checks.rel(
-            &format!("{m} stop: peak coupler tension (suspect, issue 7; at coupler {kt})"),
+            &format!("{m} stop, 10 ms samples: peak coupler tension (at coupler {kt})"),
             tension,
-            pin.peak_tension_kn,
-            TENSION_TOL_REL,
+            tension_kn,
+            PEAK_TOL_REL,
+            "kN",
+        );
+        checks.rel(
+            &format!("{m} stop, 10 ms samples: peak coupler compression"),
+            compression,
+            compression_kn,
+            PEAK_TOL_REL,
             "kN",
         );
     }

@@ -185,6 +185,8 @@ struct Block {
     read_colours: Vec<Vec<usize>>,
     /// A long window's rows by segments, kept from step to step (`segments::RowCache`).
     cache: RowCache,
+    /// The last substep of the last refined step, for the next step's first predictor.
+    last_substep: Option<Substep>,
 }
 
 /// A few bodies' Jacobian columns and the window of the rows they reach.
@@ -665,6 +667,7 @@ impl Multirate {
         let mut block = std::mem::take(&mut a.block);
         block.lu = None;
         sub.cache = std::mem::take(&mut block.cache);
+        let last_substep = block.last_substep.take();
         let mut failure = None;
         while t < t_end - 1e-12 * t_end.abs().max(1.0) {
             if t + 1.05 * h >= t_end {
@@ -702,10 +705,16 @@ impl Multirate {
                 }
                 continue;
             }
+            // The last substep of the step before counts when this step starts where it ended.
+            let carried = last_substep
+                .as_ref()
+                .filter(|p| substeps.is_empty() && (p.t0 + p.h - t).abs() <= 1e-12 * t.abs().max(1.0) && p.u1 == u);
             let previous = match (&block.segments, substeps.last()) {
                 (Some(_), Some(s)) => Some(s),
+                (Some(_), None) => carried,
                 _ => None,
             };
+            sub.cache.start_attempt();
             let from = SubstepStart { u0: &u, f0: &fu, previous };
             let attempt = match sub.attempt(t, h, from, &mut block, start.newton) {
                 Ok(at) => at,
@@ -718,6 +727,7 @@ impl Multirate {
                 Some(s) => {
                     let err2 = sub.squared_norm(&s.est);
                     if err2 > 1.0 {
+                        sub.cache.fail_attempt();
                         self.stats.substep_rejections += 1;
                         h *= (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.1, 0.9);
                         continue;
@@ -736,6 +746,7 @@ impl Multirate {
                     }
                 }
                 None => {
+                    sub.cache.fail_attempt();
                     self.stats.substep_rejections += 1;
                     if block.fresh {
                         h *= 0.5;
@@ -754,6 +765,16 @@ impl Multirate {
         a.block = block;
         if let Some(f) = failure {
             return Err(f);
+        }
+        if let Some(last) = substeps.last() {
+            a.block.last_substep = Some(Substep {
+                t0: last.t0,
+                h: last.h,
+                u0: last.u0.clone(),
+                ug: last.ug.clone(),
+                u1: last.u1.clone(),
+                edge: Default::default(),
+            });
         }
         Ok(WindowSolution { unknowns, substeps, at_end: u, f_end: fu, edge_unknowns: Vec::new() })
     }

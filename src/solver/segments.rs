@@ -51,6 +51,9 @@ pub const LINEAR_MOVE: f64 = 2e-2;
 /// time since, stays below this: the error the model can have put into the bodies' states.
 pub const LAZY_DEFECT: f64 = 0.1;
 
+/// A segment's period grows at most this much at a check.
+pub const PERIOD_GROWTH: f64 = 4.0;
+
 /// The window's Jacobian block and tolerance weights, for the rows' linear model.
 pub struct Linear<'a> {
     /// Per window column, its rows (window indices) with an entry, and the entries.
@@ -129,6 +132,7 @@ impl Segments {
 }
 /// A segment's last evaluation (its anchor): the time, the unknowns its rows read and the reads
 /// outside the window there, and its rows; and how long its linear model is trusted from it.
+#[derive(Clone)]
 struct Anchor {
     t: f64,
     u: Vec<f64>,
@@ -149,6 +153,8 @@ pub struct RowCache {
     /// The window's rows as last given.
     f: Vec<f64>,
     anchors: Vec<Option<Anchor>>,
+    /// The anchors at the start of the current attempt (`start_attempt`).
+    saved: Vec<Option<Anchor>>,
     /// Per read, the segments whose rows read it (from `Linear::read_pattern`, on first use).
     read_segments: Vec<Vec<usize>>,
     /// Per segment, its reads (indices into `Linear::reads`).
@@ -183,6 +189,7 @@ impl Default for RowCache {
             d: Vec::new(),
             f: Vec::new(),
             anchors: Vec::new(),
+            saved: Vec::new(),
             read_segments: Vec::new(),
             segment_reads: Vec::new(),
             terms: Vec::new(),
@@ -231,6 +238,20 @@ impl RowCache {
         for s in 0..segments.len() {
             self.anchor(segments, linear, s, t, u, x);
         }
+    }
+
+    /// A substep's attempt starts: the anchors are kept as they are, to be restored if it fails
+    /// (`fail_attempt`): a failed Newton iteration's iterates are no points to linearise about.
+    pub fn start_attempt(&mut self) {
+        self.saved.clone_from(&self.anchors);
+    }
+
+    /// The attempt failed: the anchors it took are dropped for those before it.
+    pub fn fail_attempt(&mut self) {
+        if self.saved.len() == self.anchors.len() {
+            std::mem::swap(&mut self.anchors, &mut self.saved);
+        }
+        self.t = f64::NAN;
     }
 
     pub fn clear(&mut self) {
@@ -325,9 +346,9 @@ impl RowCache {
                 period = if defect > LAZY_DEFECT {
                     0.0
                 } else if defect > 0.0 {
-                    age * (0.9 * (LAZY_DEFECT / defect).cbrt()).min(2.0)
+                    age * (0.9 * (LAZY_DEFECT / defect).cbrt()).min(PERIOD_GROWTH)
                 } else {
-                    2.0 * age
+                    PERIOD_GROWTH * age
                 };
             }
         }
