@@ -211,54 +211,94 @@ fn a_held_stage_solves_the_brake_side_as_the_whole_stage() {
     assert!(moved > 100, "only {moved} brake-side unknowns moved by more than their tolerance");
 }
 
+/// The 75-car ECP train at a moving state (`moving_state`), its window of every body and that
+/// window's segments, for the tests of `solver/segments.rs`.
+struct EveryBody {
+    sys: System,
+    ws: consist::system::Workspace,
+    x: Vec<f64>,
+    d: Vec<f64>,
+    window: consist::system::Window,
+    segments: consist::solver::segments::Segments,
+    start: consist::system::WarmStart,
+}
+
+impl EveryBody {
+    fn new() -> EveryBody {
+        let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
+        let (ws, x, d) = moving_state(&sys);
+        let window = sys.window(&sys.bodies());
+        let segments = consist::solver::segments::Segments::new(&sys, &window).expect("78 bodies make segments");
+        let start = ws.warm_start();
+        EveryBody { sys, ws, x, d, window, segments, start }
+    }
+
+    /// The whole window's rows at (t, x), from the moving state's warm start.
+    fn rows(&mut self, t: f64, x: &[f64]) -> Vec<f64> {
+        self.ws.set_warm_start(&self.start);
+        let mut rows = vec![f64::NAN; self.window.unknowns().len()];
+        self.sys.window_residual(&mut self.ws, t, x, &self.d, &self.window, &mut rows).unwrap();
+        rows
+    }
+
+    /// The window's unknowns in x.
+    fn u_of(&self, x: &[f64]) -> Vec<f64> {
+        self.window.unknowns().iter().map(|&i| x[i]).collect()
+    }
+
+    /// The window's Jacobian block at the moving state: per column its rows and entries.
+    fn jacobian_columns(&mut self) -> (Vec<Vec<usize>>, Vec<Vec<f64>>) {
+        self.ws.set_warm_start(&self.start);
+        let Ok(jacobian) =
+            consist::solver::multirate::window_jacobian(&self.sys, &mut self.ws, 1.0, &self.x, &self.d, &self.window)
+        else {
+            panic!("the window Jacobian at a moving state")
+        };
+        let m = self.window.unknowns().len();
+        let pattern: Vec<Vec<usize>> = (0..m).map(|j| (0..m).filter(|&i| jacobian[(i, j)] != 0.0).collect()).collect();
+        let values = (0..m).map(|j| pattern[j].iter().map(|&i| jacobian[(i, j)]).collect()).collect();
+        (pattern, values)
+    }
+}
+
 /// A long window's rows evaluated by segments where bodies moved (`solver/segments.rs`) are bit
 /// for bit the whole window's evaluation at the new point, and only the segments that read a
 /// moved body are evaluated; with every body moved, the cache declines.
 #[test]
 fn segment_rows_are_the_whole_windows() {
-    use consist::solver::segments::{RowCache, Segments};
-    let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
-    let (mut ws, x, d) = moving_state(&sys);
-    let bodies = sys.bodies();
-    let window = sys.window(&bodies);
-    let segments = Segments::new(&sys, &window).expect("78 bodies make segments");
-    let start = ws.warm_start();
-    let whole_rows = |ws: &mut consist::system::Workspace, x: &[f64]| {
-        ws.set_warm_start(&start);
-        let mut rows = vec![f64::NAN; window.unknowns().len()];
-        sys.window_residual(ws, 1.0, x, &d, &window, &mut rows).unwrap();
-        rows
-    };
-    let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
+    use consist::solver::segments::{At, RowCache};
+    let mut c = EveryBody::new();
+    let (x, d, bodies) = (c.x.clone(), c.d.clone(), c.sys.bodies());
     let mut cache = RowCache::new();
-    cache.store(&segments, None, 1.0, &u_of(&x), &x, &d, &whole_rows(&mut ws, &x));
+    let before = c.rows(1.0, &x);
+    cache.store(&c.segments, None, At { t: 1.0, u: &c.u_of(&x), x: &x, d: &d }, &before);
     // Two neighbouring cars in the middle take up 5 mm more slack and move 1 cm/s faster.
     let mut moved = x.clone();
     for &b in &bodies[40..42] {
-        let r = sys.state_unknowns(b);
+        let r = c.sys.state_unknowns(b);
         moved[r.start] += 0.005;
         moved[r.start + 1] += 0.01;
     }
-    ws.set_warm_start(&start);
-    let mut by_segments = vec![f64::NAN; window.unknowns().len()];
-    let used =
-        cache.evaluate(&sys, &mut ws, &segments, None, 1.0, &u_of(&moved), &moved, &d, &mut by_segments).unwrap();
+    c.ws.set_warm_start(&c.start);
+    let mut by_segments = vec![f64::NAN; c.window.unknowns().len()];
+    let at = At { t: 1.0, u: &c.u_of(&moved), x: &moved, d: &d };
+    let used = cache.evaluate(&c.sys, &mut c.ws, &c.segments, None, at, &mut by_segments).unwrap();
     assert!(used, "two moved bodies: the cache evaluates their segments");
     assert!(
         (1..=3).contains(&cache.segment_evaluations),
         "{} of {} segments evaluated for two moved bodies",
         cache.segment_evaluations,
-        segments.len()
+        c.segments.len()
     );
-    let reference = whole_rows(&mut ws, &moved);
-    let changed = reference.iter().zip(&whole_rows(&mut ws, &x)).filter(|(a, b)| a != b).count();
+    let reference = c.rows(1.0, &moved);
+    let changed = reference.iter().zip(&before).filter(|(a, b)| a != b).count();
     assert!(changed >= 4, "the moved bodies change their own and their neighbours' rows ({changed})");
-    for (k, &i) in window.unknowns().iter().enumerate() {
+    for (k, &i) in c.window.unknowns().iter().enumerate() {
         assert_eq!(
             by_segments[k].to_bits(),
             reference[k].to_bits(),
             "row `{}`: by segments {} against the whole window {}",
-            sys.unknown_name(i),
+            c.sys.unknown_name(i),
             by_segments[k],
             reference[k]
         );
@@ -266,12 +306,10 @@ fn segment_rows_are_the_whole_windows() {
     // Every body moved: the whole window is cheaper, and the cache says so.
     let mut everywhere = x.clone();
     for &b in &bodies {
-        everywhere[sys.state_unknowns(b).start] += 0.001;
+        everywhere[c.sys.state_unknowns(b).start] += 0.001;
     }
-    let declined = !cache
-        .evaluate(&sys, &mut ws, &segments, None, 1.0, &u_of(&everywhere), &everywhere, &d, &mut by_segments)
-        .unwrap();
-    assert!(declined);
+    let at = At { t: 1.0, u: &c.u_of(&everywhere), x: &everywhere, d: &d };
+    assert!(!cache.evaluate(&c.sys, &mut c.ws, &c.segments, None, at, &mut by_segments).unwrap());
 }
 
 /// With the window's Jacobian block (`segments::Linear`), bodies that moved by less than
@@ -281,27 +319,11 @@ fn segment_rows_are_the_whole_windows() {
 /// closer to the whole window's than the unchanged row was.
 #[test]
 fn small_moves_change_the_rows_by_the_jacobian_block() {
-    use consist::solver::segments::{Linear, RowCache, Segments, LINEAR_MOVE};
-    let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
-    let (mut ws, x, d) = moving_state(&sys);
-    let bodies = sys.bodies();
-    let window = sys.window(&bodies);
-    let segments = Segments::new(&sys, &window).expect("78 bodies make segments");
-    let start = ws.warm_start();
-    let whole_rows = |ws: &mut consist::system::Workspace, x: &[f64]| {
-        ws.set_warm_start(&start);
-        let mut rows = vec![f64::NAN; window.unknowns().len()];
-        sys.window_residual(ws, 1.0, x, &d, &window, &mut rows).unwrap();
-        rows
-    };
-    let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
-    ws.set_warm_start(&start);
-    let Ok(jacobian) = consist::solver::multirate::window_jacobian(&sys, &mut ws, 1.0, &x, &d, &window) else {
-        panic!("the window Jacobian at a moving state")
-    };
-    let m = window.unknowns().len();
-    let pattern: Vec<Vec<usize>> = (0..m).map(|j| (0..m).filter(|&i| jacobian[(i, j)] != 0.0).collect()).collect();
-    let values: Vec<Vec<f64>> = (0..m).map(|j| pattern[j].iter().map(|&i| jacobian[(i, j)]).collect()).collect();
+    use consist::solver::segments::{At, Linear, RowCache, LINEAR_MOVE};
+    let mut c = EveryBody::new();
+    let (x, d, bodies) = (c.x.clone(), c.d.clone(), c.sys.bodies());
+    let (pattern, values) = c.jacobian_columns();
+    let m = c.window.unknowns().len();
     // Tolerances of 1 cm and 1 cm/s: every body moves 0.1 mm and 0.1 mm/s, alternately forwards
     // and back (below LINEAR_MOVE; the stiff gears' fast components move so), two cars in the
     // middle 5 cm and 10 cm/s (far above). (The linear model's error is second order: at 10 µm
@@ -310,32 +332,26 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
     const { assert!(1e-4 * 1e2 < LINEAR_MOVE && 5e-2 * 1e2 > LINEAR_MOVE) };
     let mut moved = x.clone();
     for (k, &b) in bodies.iter().enumerate() {
-        let r = sys.state_unknowns(b);
+        let r = c.sys.state_unknowns(b);
         let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
         let (ds, dv) = if (40..42).contains(&k) { (5e-2, 1e-1) } else { (sign * 1e-4, sign * 1e-4) };
         moved[r.start] += ds;
         moved[r.start + 1] += dv;
     }
-    let before = whole_rows(&mut ws, &x);
-    let linear = Linear {
-        pattern: &pattern,
-        values: &values,
-        reads: &[],
-        read_pattern: &[],
-        read_values: &[],
-        weights: &weights,
-    };
+    let before = c.rows(1.0, &x);
+    let (reads, read_pattern, read_values) = (&[], &[], &[]);
+    let linear = Linear { pattern: &pattern, values: &values, reads, read_pattern, read_values, weights: &weights };
     let mut cache = RowCache::new();
-    cache.store(&segments, Some(&linear), 1.0, &u_of(&x), &x, &d, &before);
+    cache.store(&c.segments, Some(&linear), At { t: 1.0, u: &c.u_of(&x), x: &x, d: &d }, &before);
     let mut rows = vec![f64::NAN; m];
-    ws.set_warm_start(&start);
-    let used =
-        cache.evaluate(&sys, &mut ws, &segments, Some(&linear), 1.0, &u_of(&moved), &moved, &d, &mut rows).unwrap();
+    c.ws.set_warm_start(&c.start);
+    let at = At { t: 1.0, u: &c.u_of(&moved), x: &moved, d: &d };
+    let used = cache.evaluate(&c.sys, &mut c.ws, &c.segments, Some(&linear), at, &mut rows).unwrap();
     assert!(used && cache.linear_evaluations == 1, "small moves everywhere: the linear model is used");
     assert!((1..=3).contains(&cache.segment_evaluations), "{} segments evaluated", cache.segment_evaluations);
-    let reference = whole_rows(&mut ws, &moved);
+    let reference = c.rows(1.0, &moved);
     let (mut exact, mut modelled) = (0, 0);
-    for (k, &i) in window.unknowns().iter().enumerate() {
+    for (k, &i) in c.window.unknowns().iter().enumerate() {
         let (got, want, old) = (rows[k], reference[k], before[k]);
         if got.to_bits() == want.to_bits() {
             exact += 1;
@@ -344,7 +360,7 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
             assert!(
                 (got - want).abs() <= 0.01 * (old - want).abs(),
                 "row `{}`: linear model {got}, whole window {want}, before the moves {old}",
-                sys.unknown_name(i)
+                c.sys.unknown_name(i)
             );
         }
     }
@@ -357,72 +373,55 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
 /// within the 8 times a doubled period can grow it by).
 #[test]
 fn quiet_segments_follow_their_linear_model_in_time() {
-    use consist::solver::segments::{Linear, RowCache, Segments, LAZY_DEFECT};
-    let (_, sys) = consist::load_system(&repo("models/train_75_ecp.yaml")).unwrap();
-    let (mut ws, x0, d) = moving_state(&sys);
-    let bodies = sys.bodies();
-    let window = sys.window(&bodies);
-    let segments = Segments::new(&sys, &window).expect("78 bodies make segments");
-    let start = ws.warm_start();
-    let rows_at = |ws: &mut consist::system::Workspace, t: f64, x: &[f64]| {
-        ws.set_warm_start(&start);
-        let mut rows = vec![f64::NAN; window.unknowns().len()];
-        sys.window_residual(ws, t, x, &d, &window, &mut rows).unwrap();
-        rows
-    };
-    let u_of = |x: &[f64]| window.unknowns().iter().map(|&i| x[i]).collect::<Vec<f64>>();
-    ws.set_warm_start(&start);
-    let Ok(jacobian) = consist::solver::multirate::window_jacobian(&sys, &mut ws, 1.0, &x0, &d, &window) else {
-        panic!("the window Jacobian at a moving state")
-    };
-    let m = window.unknowns().len();
-    let pattern: Vec<Vec<usize>> = (0..m).map(|j| (0..m).filter(|&i| jacobian[(i, j)] != 0.0).collect()).collect();
-    let values: Vec<Vec<f64>> = (0..m).map(|j| pattern[j].iter().map(|&i| jacobian[(i, j)]).collect()).collect();
-    let weights: Vec<f64> = u_of(&x0).iter().map(|u| 1.0 / (1e-6 + 1e-5 * u.abs())).collect();
-    let linear = Linear {
-        pattern: &pattern,
-        values: &values,
-        reads: &[],
-        read_pattern: &[],
-        read_values: &[],
-        weights: &weights,
-    };
+    use consist::solver::segments::{At, Linear, RowCache, LAZY_DEFECT};
+    let mut c = EveryBody::new();
+    let (x0, d) = (c.x.clone(), c.d.clone());
+    let (pattern, values) = c.jacobian_columns();
+    let m = c.window.unknowns().len();
+    let weights: Vec<f64> = c.u_of(&x0).iter().map(|u| 1.0 / (1e-6 + 1e-5 * u.abs())).collect();
+    let (reads, read_pattern, read_values) = (&[], &[], &[]);
+    let linear = Linear { pattern: &pattern, values: &values, reads, read_pattern, read_values, weights: &weights };
     // The bodies move along their derivatives at the start (the rows are d(s, v)/dt).
-    let f0 = rows_at(&mut ws, 1.0, &x0);
-    let at = |tau: f64| {
+    let f0 = c.rows(1.0, &x0);
+    let unknowns = c.window.unknowns().to_vec();
+    let along = |tau: f64| {
         let mut x = x0.clone();
-        for (k, &i) in window.unknowns().iter().enumerate() {
+        for (k, &i) in unknowns.iter().enumerate() {
             x[i] += tau * f0[k];
         }
         x
     };
     let mut cache = RowCache::new();
-    cache.store(&segments, Some(&linear), 1.0, &u_of(&x0), &x0, &d, &f0);
+    cache.store(&c.segments, Some(&linear), At { t: 1.0, u: &c.u_of(&x0), x: &x0, d: &d }, &f0);
     let mut rows = vec![f64::NAN; m];
     let dt = 1e-3;
     // The next time: no model has been checked yet, so the cache declines; the whole rows there
     // check every segment's model.
-    let x1 = at(dt);
-    ws.set_warm_start(&start);
-    assert!(!cache
-        .evaluate(&sys, &mut ws, &segments, Some(&linear), 1.0 + dt, &u_of(&x1), &x1, &d, &mut rows)
-        .unwrap());
-    let f1 = rows_at(&mut ws, 1.0 + dt, &x1);
-    cache.store(&segments, Some(&linear), 1.0 + dt, &u_of(&x1), &x1, &d, &f1);
-    let x2 = at(2.0 * dt);
-    ws.set_warm_start(&start);
-    let used = cache.evaluate(&sys, &mut ws, &segments, Some(&linear), 1.0 + 2.0 * dt, &u_of(&x2), &x2, &d, &mut rows);
+    let (x1, x2) = (along(dt), along(2.0 * dt));
+    c.ws.set_warm_start(&c.start);
+    let at1 = At { t: 1.0 + dt, u: &c.u_of(&x1), x: &x1, d: &d };
+    assert!(!cache.evaluate(&c.sys, &mut c.ws, &c.segments, Some(&linear), at1, &mut rows).unwrap());
+    let f1 = c.rows(1.0 + dt, &x1);
+    cache.store(&c.segments, Some(&linear), at1, &f1);
+    c.ws.set_warm_start(&c.start);
+    let at2 = At { t: 1.0 + 2.0 * dt, u: &c.u_of(&x2), x: &x2, d: &d };
+    let used = cache.evaluate(&c.sys, &mut c.ws, &c.segments, Some(&linear), at2, &mut rows);
     assert!(used.unwrap(), "the models passed their checks: the cache gives the rows");
-    assert!(cache.modelled_segments >= 5, "{} of {} segments by their model", cache.modelled_segments, segments.len());
-    let f2 = rows_at(&mut ws, 1.0 + 2.0 * dt, &x2);
+    assert!(
+        cache.modelled_segments >= 5,
+        "{} of {} segments by their model",
+        cache.modelled_segments,
+        c.segments.len()
+    );
+    let f2 = c.rows(1.0 + 2.0 * dt, &x2);
     let changed = f2.iter().zip(&f1).filter(|(a, b)| a != b).count();
     assert!(changed > m / 2, "the rows changed along the trajectory ({changed} of {m})");
-    for (k, &i) in window.unknowns().iter().enumerate() {
+    for (k, &i) in unknowns.iter().enumerate() {
         let defect = (rows[k] - f2[k]).abs() * weights[k] * dt;
         assert!(
             defect <= 8.0 * LAZY_DEFECT,
             "row `{}`: {} against {} evaluated (defect {defect:.3e})",
-            sys.unknown_name(i),
+            c.sys.unknown_name(i),
             rows[k],
             f2[k]
         );

@@ -30,7 +30,7 @@
 //! bodies that moved little change the rows by the window's Jacobian block (session 20).
 
 use super::banded::BandedLu;
-use super::segments::{freeze_converged, Linear, RowCache, Segments};
+use super::segments::{freeze_converged, At, Linear, RowCache, Segments};
 use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
 use crate::system::{System, Window, Workspace};
@@ -1047,7 +1047,8 @@ impl Substepper<'_> {
         let (sys, d) = (self.sys, self.d);
         if let Some((block, segments)) = segments {
             let linear = block.linear(&self.weights);
-            let by_segments = self.cache.evaluate(sys, self.ws, segments, Some(&linear), t, u, &self.x, d, out);
+            let at = At { t, u, x: &self.x, d };
+            let by_segments = self.cache.evaluate(sys, self.ws, segments, Some(&linear), at, out);
             if by_segments.map_err(StepFailure::Eval)? {
                 return Ok(());
             }
@@ -1056,7 +1057,7 @@ impl Substepper<'_> {
         let result = sys.window_residual(self.ws, t, &self.x, d, self.window, out).map_err(StepFailure::Eval);
         match (&result, segments) {
             (Ok(()), Some((block, segments))) => {
-                self.cache.store(segments, Some(&block.linear(&self.weights)), t, u, &self.x, d, out)
+                self.cache.store(segments, Some(&block.linear(&self.weights)), At { t, u, x: &self.x, d }, out)
             }
             (Err(_), _) => self.cache.clear(),
             _ => {}

@@ -130,6 +130,16 @@ impl Segments {
         self.windows.is_empty()
     }
 }
+/// Where the window's rows are asked for: the time, the window's unknowns, the whole point
+/// (the reads outside the window set at t) and the discrete states.
+#[derive(Clone, Copy)]
+pub struct At<'a> {
+    pub t: f64,
+    pub u: &'a [f64],
+    pub x: &'a [f64],
+    pub d: &'a [f64],
+}
+
 /// A segment's last evaluation (its anchor): the time, the unknowns its rows read and the reads
 /// outside the window there, and its rows; and how long its linear model is trusted from it.
 #[derive(Clone)]
@@ -213,30 +223,17 @@ impl RowCache {
         RowCache::default()
     }
 
-    /// Records a whole evaluation of the window's rows `f` at (t, u), the point `x` and the
-    /// discrete states `d`: every segment's anchor (after checking the linear model against it).
-    #[allow(clippy::too_many_arguments)]
-    pub fn store(
-        &mut self,
-        segments: &Segments,
-        linear: Option<&Linear>,
-        t: f64,
-        u: &[f64],
-        x: &[f64],
-        d: &[f64],
-        f: &[f64],
-    ) {
-        self.check_discrete(segments, d);
-        if let Some(l) = linear {
-            self.ensure_reads(segments, l);
-        }
-        self.t = t;
+    /// Records a whole evaluation of the window's rows `f` at `at`: every segment's anchor (after
+    /// checking the linear model against it).
+    pub fn store(&mut self, segments: &Segments, linear: Option<&Linear>, at: At, f: &[f64]) {
+        self.prepare(segments, linear, at.d);
+        self.t = at.t;
         self.u.clear();
-        self.u.extend_from_slice(u);
+        self.u.extend_from_slice(at.u);
         self.f.clear();
         self.f.extend_from_slice(f);
         for s in 0..segments.len() {
-            self.anchor(segments, linear, s, t, u, x);
+            self.anchor(segments, linear, s, at);
         }
     }
 
@@ -257,6 +254,14 @@ impl RowCache {
     pub fn clear(&mut self) {
         self.t = f64::NAN;
         self.anchors.iter_mut().for_each(|a| *a = None);
+    }
+
+    /// Before a call: the anchors dropped if the discrete states changed, the reads' layout.
+    fn prepare(&mut self, segments: &Segments, linear: Option<&Linear>, d: &[f64]) {
+        self.check_discrete(segments, d);
+        if let Some(l) = linear {
+            self.ensure_reads(segments, l);
+        }
     }
 
     /// Drops the anchors when the discrete states changed (the rows are another function).
@@ -321,10 +326,11 @@ impl RowCache {
         }
     }
 
-    /// Makes `self.f`'s rows of segment `s` (just evaluated at (t, u), point x) its anchor.
+    /// Makes `self.f`'s rows of segment `s` (just evaluated at `at`) its anchor.
     /// Before, the linear model from the old anchor is checked against them: its defect, times
     /// the time it was trusted and weighted by the tolerance, sets how long the new one is.
-    fn anchor(&mut self, segments: &Segments, linear: Option<&Linear>, s: usize, t: f64, u: &[f64], x: &[f64]) {
+    fn anchor(&mut self, segments: &Segments, linear: Option<&Linear>, s: usize, at: At) {
+        let (t, u, x) = (at.t, at.u, at.x);
         let rows = &segments.rows[s];
         let mut period = 0.0;
         if let (Some(l), Some(old)) = (linear, self.anchors[s].as_ref()) {
@@ -363,38 +369,49 @@ impl RowCache {
         self.anchors[s] = Some(Anchor { t, u: u_cols, r: r_reads, f, period });
     }
 
-    /// The window's rows at (t, u) into `out`, evaluating only the segments that need it, when
-    /// no more than half of them do; `x` is the point (`Substepper::set_point` at (t, u)), `d`
-    /// the discrete states. Returns `Ok(false)` when the window is to be evaluated whole instead.
+    /// The window's rows at `at` into `out`, evaluating only the segments that need it, when no
+    /// more than half of them do (`At::x` is the point, `Substepper::set_point` at (t, u)).
+    /// Returns `Ok(false)` when the window is to be evaluated whole instead.
     ///
     /// Without `linear`, a segment is evaluated when something its rows read changed since its
     /// last evaluation, at the same time only. With it, a segment is evaluated when it reads a
     /// body that moved by `LINEAR_MOVE` of its tolerance or more since the last call at this
     /// time (the Newton iteration's moves), or when its linear model's period is over; the other
     /// segments' rows are their linear model from their last evaluation.
-    #[allow(clippy::too_many_arguments)]
     pub fn evaluate(
         &mut self,
         sys: &System,
         ws: &mut Workspace,
         segments: &Segments,
         linear: Option<&Linear>,
-        t: f64,
-        u: &[f64],
-        x: &[f64],
-        d: &[f64],
+        at: At,
         out: &mut [f64],
     ) -> Result<bool, EvalError> {
-        self.check_discrete(segments, d);
-        if let Some(l) = linear {
-            self.ensure_reads(segments, l);
-        }
+        self.prepare(segments, linear, at.d);
         // Exact equality: the moves are measured from the last call at this very time.
         #[allow(clippy::float_cmp)]
-        let same_t = self.t == t && self.u.len() == u.len();
-        if (!same_t && linear.is_none()) || self.f.len() != u.len() {
+        let same_t = self.t == at.t && self.u.len() == at.u.len();
+        if (!same_t && linear.is_none()) || self.f.len() != at.u.len() {
             return Ok(false);
         }
+        self.mark_moves(segments, linear, same_t, at.u);
+        if 2 * self.mark_stale(segments, linear, at.t) > segments.len() {
+            return Ok(false);
+        }
+        if let Some(l) = linear {
+            self.model_quiet(segments, l, at);
+        }
+        self.evaluate_stale(sys, ws, segments, linear, at)?;
+        self.partial_evaluations += 1;
+        self.t = at.t;
+        self.u.copy_from_slice(at.u);
+        out.copy_from_slice(&self.f);
+        Ok(true)
+    }
+
+    /// Per member, whether it moved since the last call (at a new time: all), and whether beyond
+    /// the linear model (any move without one).
+    fn mark_moves(&mut self, segments: &Segments, linear: Option<&Linear>, same_t: bool, u: &[f64]) {
         let n_members = segments.read_by.len();
         self.large.clear();
         self.large.resize(n_members, false);
@@ -409,6 +426,11 @@ impl RowCache {
                 }
             }
         }
+    }
+
+    /// Marks the segments to evaluate at time t (they read a body that moved beyond the model,
+    /// or their anchor is missing, from a later time, or past its period); returns how many.
+    fn mark_stale(&mut self, segments: &Segments, linear: Option<&Linear>, t: f64) -> usize {
         self.stale.clear();
         self.stale.resize(segments.len(), false);
         for (m, _) in self.large.iter().enumerate().filter(|(_, &large)| large) {
@@ -422,51 +444,56 @@ impl RowCache {
                 _ => {}
             }
         }
-        let n_stale = self.stale.iter().filter(|&&s| s).count();
-        if 2 * n_stale > segments.len() {
-            return Ok(false);
+        self.stale.iter().filter(|&&s| s).count()
+    }
+
+    /// The rows of the segments not to evaluate by their linear model. A segment none of whose
+    /// bodies moved since the last call at this time keeps the rows it was given then.
+    fn model_quiet(&mut self, segments: &Segments, linear: &Linear, at: At) {
+        self.dirty.clear();
+        self.dirty.resize(segments.len(), false);
+        for (m, _) in self.moved.iter().enumerate().filter(|(_, &moved)| moved) {
+            segments.read_by[m].iter().for_each(|&s| self.dirty[s] = true);
         }
-        if let Some(l) = linear {
-            let mut modelled = std::mem::take(&mut self.segment_rows);
-            let mut any = false;
-            // A segment none of whose bodies moved since the last call at this time keeps the
-            // rows it was given then.
-            self.dirty.clear();
-            self.dirty.resize(segments.len(), false);
-            for (m, _) in self.moved.iter().enumerate().filter(|(_, &moved)| moved) {
-                segments.read_by[m].iter().for_each(|&s| self.dirty[s] = true);
+        let mut modelled = std::mem::take(&mut self.segment_rows);
+        let mut any = false;
+        for s in (0..segments.len()).filter(|&s| !self.stale[s] && self.dirty[s]) {
+            self.model(linear, s, at.u, at.x, &mut modelled);
+            for (&r, &v) in segments.rows[s].iter().zip(&modelled) {
+                any |= self.f[r].to_bits() != v.to_bits();
+                self.f[r] = v;
             }
-            for s in (0..segments.len()).filter(|&s| !self.stale[s] && self.dirty[s]) {
-                self.model(l, s, u, x, &mut modelled);
-                for (&r, &v) in segments.rows[s].iter().zip(&modelled) {
-                    any |= self.f[r].to_bits() != v.to_bits();
-                    self.f[r] = v;
-                }
-                self.modelled_segments += 1;
-            }
-            self.segment_rows = modelled;
-            self.linear_evaluations += u64::from(any);
+            self.modelled_segments += 1;
         }
+        self.segment_rows = modelled;
+        self.linear_evaluations += u64::from(any);
+    }
+
+    /// Evaluates the marked segments at `at`, each becoming its own anchor.
+    fn evaluate_stale(
+        &mut self,
+        sys: &System,
+        ws: &mut Workspace,
+        segments: &Segments,
+        linear: Option<&Linear>,
+        at: At,
+    ) -> Result<(), EvalError> {
         for s in 0..segments.len() {
             if !self.stale[s] {
                 continue;
             }
             self.segment_rows.resize(segments.rows[s].len(), 0.0);
-            if let Err(e) = sys.window_residual(ws, t, x, d, &segments.windows[s], &mut self.segment_rows) {
+            if let Err(e) = sys.window_residual(ws, at.t, at.x, at.d, &segments.windows[s], &mut self.segment_rows) {
                 self.clear();
                 return Err(e);
             }
             for (&r, &v) in segments.rows[s].iter().zip(&self.segment_rows) {
                 self.f[r] = v;
             }
-            self.anchor(segments, linear, s, t, u, x);
+            self.anchor(segments, linear, s, at);
             self.segment_evaluations += 1;
         }
-        self.partial_evaluations += 1;
-        self.t = t;
-        self.u.copy_from_slice(u);
-        out.copy_from_slice(&self.f);
-        Ok(true)
+        Ok(())
     }
 }
 
