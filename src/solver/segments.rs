@@ -22,6 +22,13 @@
 //! linear model, `Linear`), so that only the segments that read a body that moved further are
 //! evaluated then too (session 20: on the 300-car stop 14 657 evaluations of the window of every
 //! body against 18 015).
+//!
+//! And at a new time a quiet segment needs no evaluation either: each segment keeps its last
+//! evaluation (its `Anchor`) from step to step, and its rows are the anchor's plus the Jacobian
+//! block times the moves since, in the window's unknowns and in the reads outside it (the brake
+//! cylinders). Each evaluation of an anchored segment checks that model against it, and the
+//! defect found sets how long the next is trusted (`LAZY_DEFECT`, `PERIOD_GROWTH`); the front,
+//! where the gears cross their kinks, fails the check and is evaluated at every stage.
 
 use crate::system::{EvalError, System, Window, Workspace};
 
