@@ -172,9 +172,9 @@ struct Block {
     member_of: Vec<usize>,
     member_unknowns: Vec<Vec<usize>>,
     member_neighbours: Vec<Vec<usize>>,
-    /// Per set of members, when used: their columns and the small window whose rows those
-    /// columns reach (`Substepper::refresh_near`).
-    near: std::collections::HashMap<Vec<usize>, Near>,
+    /// Per member, when used: the columns of it and its neighbours and the small window whose
+    /// rows those columns reach (`Substepper::refresh_near`).
+    near: std::collections::HashMap<usize, Near>,
     /// A long window's segments (`segments.rs`); `None` for a short one.
     segments: Option<Segments>,
     /// The DAE unknowns outside the window its rows read; per read, its rows (window indices)
@@ -273,16 +273,11 @@ impl Block {
         }
     }
 
-    /// Member `m` and its neighbours (sorted).
-    fn with_neighbours(&self, m: usize) -> Vec<usize> {
-        let mut members: Vec<usize> = std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
-        members.sort_unstable();
-        members
-    }
-
-    /// The columns of `members` (sorted) and the window of the rows they reach.
-    fn ensure_near(&mut self, sys: &System, members: &[usize]) {
-        if !self.near.contains_key(members) {
+    /// The columns of member `m` and its neighbours, and the window of the rows they reach.
+    fn ensure_near(&mut self, sys: &System, m: usize) {
+        if !self.near.contains_key(&m) {
+            let mut members: Vec<usize> = std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
+            members.sort_unstable();
             let columns: Vec<usize> = members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
             let mut row_members: Vec<usize> =
                 columns.iter().flat_map(|&j| &self.pattern[j]).map(|&r| self.member_of[r]).collect();
@@ -303,7 +298,7 @@ impl Block {
                 .into_iter()
                 .map(|c| c.into_iter().map(|k| columns[k]).collect())
                 .collect();
-            self.near.insert(members.to_vec(), Near { colours, row_in_rows, columns, rows });
+            self.near.insert(m, Near { colours, row_in_rows, columns, rows });
         }
     }
 }
@@ -955,8 +950,7 @@ impl Substepper<'_> {
                 refreshed = true;
                 let worst =
                     (0..m).max_by(|&a, &b| (dx[a] * self.weights[a]).abs().total_cmp(&(dx[b] * self.weights[b]).abs()));
-                let members = block.with_neighbours(block.member_of[worst.unwrap_or(0)]);
-                self.refresh_near(t, x, block, &members)?;
+                self.refresh_near(t, x, block, block.member_of[worst.unwrap_or(0)])?;
                 block.lu = None;
                 if !block.factor(D * h, 0.0) {
                     return Ok(None);
@@ -983,14 +977,14 @@ impl Substepper<'_> {
         Ok(None)
     }
 
-    /// Recomputes the Jacobian columns of window members `members` (sorted) at the window's
-    /// values `u`, evaluating only the small window of the rows they reach: a few bodies'
-    /// components, not the window's. Its rows at `u` are evaluated too (the window's last rows
-    /// may hold the linear model's, `segments::Linear`, which differences must not see).
-    fn refresh_near(&mut self, t: f64, u: &[f64], block: &mut Block, members: &[usize]) -> Result<(), StepFailure> {
+    /// Recomputes the Jacobian columns of window member `member` and its neighbours at the
+    /// window's values `u`, evaluating only the small window of the rows they reach: a few
+    /// bodies' components, not the window's. Its rows at `u` are evaluated too (the window's last
+    /// rows may hold the linear model's, `segments::Linear`, which differences must not see).
+    fn refresh_near(&mut self, t: f64, u: &[f64], block: &mut Block, member: usize) -> Result<(), StepFailure> {
         let sys = self.sys;
-        block.ensure_near(sys, members);
-        let near = &block.near[members];
+        block.ensure_near(sys, member);
+        let near = &block.near[&member];
         let (colours, row_in_rows, columns, rows) = (&near.colours, &near.row_in_rows, &near.columns, &near.rows);
         let mut f = vec![0.0; rows.unknowns().len()];
         let mut fp = vec![0.0; rows.unknowns().len()];
