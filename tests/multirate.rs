@@ -76,6 +76,32 @@ fn window_rows_are_the_whole_evaluations() {
     }
 }
 
+/// A window's rows read no discrete state but those it names (`Window::discrete_states`, which
+/// the segments' row cache compares to keep its anchors across a valve's switch elsewhere): with
+/// every other discrete state NaN, the rows of the window of every body are bit for bit the
+/// same, on every model with bodies. And on the ECP train the brake side's are not among them.
+#[test]
+fn window_rows_read_only_their_own_discrete_states() {
+    for (name, sys) in &models_with_bodies() {
+        let (mut ws, x, d) = moving_state(sys);
+        let w = sys.window(&sys.bodies());
+        let start = ws.warm_start();
+        let mut rows = vec![0.0; w.unknowns().len()];
+        sys.window_residual(&mut ws, 1.0, &x, &d, &w, &mut rows).unwrap();
+        let mut poisoned = vec![f64::NAN; d.len()];
+        w.discrete_states().iter().for_each(|&i| poisoned[i] = d[i]);
+        ws.set_warm_start(&start);
+        let mut again = vec![0.0; w.unknowns().len()];
+        sys.window_residual(&mut ws, 1.0, &x, &poisoned, &w, &mut again).unwrap();
+        for (k, (a, b)) in rows.iter().zip(&again).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "{name}: row `{}`", sys.unknown_name(w.unknowns()[k]));
+        }
+        if name == "train_75_ecp" {
+            assert!(w.discrete_states().len() < d.len() / 2, "{name}: {} of {}", w.discrete_states().len(), d.len());
+        }
+    }
+}
+
 /// The window's Jacobian block by its own differences equals the whole coloured Jacobian's
 /// entries there.
 #[test]

@@ -16,13 +16,31 @@ pub struct BandedLu {
     values: Vec<f64>,
     /// The row swapped with row k at elimination step k.
     pivots: Vec<usize>,
+    /// The factors as the solve reads them, copied out by `factor`: per column k the kl
+    /// multipliers below its pivot (zero past the last row), per row k of U the kl + ku entries
+    /// right of its diagonal (zero past the last column), and one over each diagonal entry. The
+    /// band's own storage strides through a column, and a division sat on the backward sweep's
+    /// critical path.
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    inverse_diagonal: Vec<f64>,
 }
 
 impl BandedLu {
     /// A zero m x m matrix with `kl` diagonals below the main one and `ku` above.
     pub fn new(m: usize, kl: usize, ku: usize) -> BandedLu {
         let width = 2 * kl + ku + 1;
-        BandedLu { m, kl, ku, width, values: vec![0.0; m * width], pivots: vec![0; m] }
+        BandedLu {
+            m,
+            kl,
+            ku,
+            width,
+            values: vec![0.0; m * width],
+            pivots: vec![0; m],
+            lower: vec![0.0; m * kl],
+            upper: vec![0.0; m * (kl + ku)],
+            inverse_diagonal: vec![0.0; m],
+        }
     }
 
     /// The lower and upper bandwidths of a pattern (per column, its rows).
@@ -89,30 +107,58 @@ impl BandedLu {
                 }
             }
         }
+        self.copy_out_factors();
         true
+    }
+
+    /// Copies L's multipliers, U's rows and U's inverse diagonal into the solve's layout.
+    fn copy_out_factors(&mut self) {
+        let (m, kl, ku, width) = (self.m, self.kl, self.ku, self.width);
+        let wu = kl + ku;
+        for k in 0..m {
+            // Column k's entries below the diagonal step by width - 1 through the band.
+            for j in 0..kl {
+                self.lower[k * kl + j] =
+                    if k + 1 + j < m { self.values[k * width + kl + (j + 1) * (width - 1)] } else { 0.0 };
+            }
+            let row = k * width + kl;
+            for j in 0..wu {
+                self.upper[k * wu + j] = if k + 1 + j < m { self.values[row + 1 + j] } else { 0.0 };
+            }
+            self.inverse_diagonal[k] = 1.0 / self.values[row];
+        }
     }
 
     /// Solves A x = b in place with the factorisation.
     pub fn solve(&self, b: &mut [f64]) {
-        let (m, kl, width) = (self.m, self.kl, self.width);
-        // Row i's entry in column c sits at i * width + c + kl - i: column k's entries below
-        // the diagonal step by width - 1.
+        let (m, kl, wu) = (self.m, self.kl, self.kl + self.ku);
+        assert_eq!(b.len(), m, "right-hand side of the banded system");
         for k in 0..m {
-            b.swap(k, self.pivots[k]);
+            let p = self.pivots[k];
+            if p != k {
+                b.swap(k, p);
+            }
             let bk = b[k];
             if bk != 0.0 {
-                let last = (k + kl).min(m - 1);
-                for (j, i) in (k + 1..=last).enumerate() {
-                    b[i] -= self.values[k * width + kl + (j + 1) * (width - 1)] * bk;
+                let n = kl.min(m - 1 - k);
+                let l = &self.lower[k * kl..k * kl + n];
+                for (x, &lj) in b[k + 1..k + 1 + n].iter_mut().zip(l) {
+                    *x -= lj * bk;
                 }
             }
         }
         for k in (0..m).rev() {
-            let right = (k + kl + self.ku).min(m - 1);
-            let start = k * width + kl;
-            let row = &self.values[start..=start + (right - k)];
-            let s: f64 = row[1..].iter().zip(&b[k + 1..=right]).map(|(a, x)| a * x).sum::<f64>();
-            b[k] = (b[k] - s) / row[0];
+            let n = wu.min(m - 1 - k);
+            if n == 0 {
+                b[k] *= self.inverse_diagonal[k];
+                continue;
+            }
+            let u = &self.upper[k * wu..k * wu + n];
+            let x = &b[k + 1..k + 1 + n];
+            // The entry next to the diagonal last: it multiplies the value just computed, so the
+            // others are summed while that one is still on its way.
+            let far: f64 = u[1..].iter().zip(&x[1..]).map(|(a, y)| a * y).sum();
+            b[k] = (b[k] - far - u[0] * x[0]) * self.inverse_diagonal[k];
         }
     }
 }

@@ -163,9 +163,10 @@ struct Block {
     valid: bool,
     fresh: bool,
 
-    /// W = I - c J factorised, and its c.
+    /// W = I - c J factorised, and its c; the storage of a dropped factorisation, for the next.
     lu: Option<BandedLu>,
     lu_c: f64,
+    lu_spare: Option<BandedLu>,
     /// The window's bodies (components), per window unknown its member, per member its window
     /// unknowns and its neighbours in the window.
     member_bodies: Vec<usize>,
@@ -249,16 +250,33 @@ impl Block {
             return true;
         }
         let (kl, ku) = self.bandwidths;
-        let mut w = BandedLu::new(self.pattern.len(), kl, ku);
+        let mut w = match self.lu.take().or_else(|| self.lu_spare.take()) {
+            Some(mut w) => {
+                w.clear();
+                w
+            }
+            None => BandedLu::new(self.pattern.len(), kl, ku),
+        };
         for (b, rows) in self.pattern.iter().enumerate() {
             w.add(b, b, 1.0);
             for (k, &r) in rows.iter().enumerate() {
                 w.add(r, b, -c * self.values[b][k]);
             }
         }
-        self.lu = w.factor().then_some(w);
+        if w.factor() {
+            self.lu = Some(w);
+        } else {
+            self.lu_spare = Some(w);
+        }
         self.lu_c = c;
         self.lu.is_some()
+    }
+
+    /// Forgets the factorisation (the next `factor` makes a new one), keeping its storage.
+    fn drop_lu(&mut self) {
+        if let Some(w) = self.lu.take() {
+            self.lu_spare = Some(w);
+        }
     }
 
     /// The rows' linear model (`segments::Linear`) with tolerance weights `weights`.
@@ -447,7 +465,7 @@ impl Multirate {
             }
             block.valid = true;
             block.fresh = false;
-            block.lu = None;
+            block.drop_lu();
         }
     }
 
@@ -660,8 +678,11 @@ impl Multirate {
         let mut h = (2.0 * self.h_sub).min(h_step);
         let mut substeps: Vec<Substep> = Vec::new();
         let mut block = std::mem::take(&mut a.block);
-        block.lu = None;
+        block.drop_lu();
         sub.cache = std::mem::take(&mut block.cache);
+        if let Some(segments) = &block.segments {
+            sub.cache.trust_discrete(segments, start.d);
+        }
         let last_substep = block.last_substep.take();
         let mut failure = None;
         while t < t_end - 1e-12 * t_end.abs().max(1.0) {
@@ -688,7 +709,7 @@ impl Multirate {
                 self.stats.jacobians += 1;
                 block.valid = true;
                 block.fresh = true;
-                block.lu = None;
+                block.drop_lu();
             }
             if !block.factor(D * h, start.newton.refactor_above) {
                 // Singular: a smaller substep, or a fresh Jacobian first.
@@ -756,6 +777,7 @@ impl Multirate {
         self.stats.segment_evaluations += std::mem::take(&mut sub.cache.segment_evaluations);
         self.stats.linear_evaluations += std::mem::take(&mut sub.cache.linear_evaluations);
         self.stats.modelled_segments += std::mem::take(&mut sub.cache.modelled_segments);
+        sub.cache.distrust_discrete();
         block.cache = std::mem::take(&mut sub.cache);
         a.block = block;
         if let Some(f) = failure {
@@ -951,7 +973,7 @@ impl Substepper<'_> {
                 let worst =
                     (0..m).max_by(|&a, &b| (dx[a] * self.weights[a]).abs().total_cmp(&(dx[b] * self.weights[b]).abs()));
                 self.refresh_near(t, x, block, block.member_of[worst.unwrap_or(0)])?;
-                block.lu = None;
+                block.drop_lu();
                 if !block.factor(D * h, 0.0) {
                     return Ok(None);
                 }

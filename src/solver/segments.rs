@@ -86,6 +86,8 @@ pub struct Segments {
     read_by: Vec<Vec<usize>>,
     /// Per segment, the window unknowns its rows read (sorted).
     columns: Vec<Vec<usize>>,
+    /// The discrete states the window's rows depend on (indices into d).
+    discrete: Vec<usize>,
 }
 
 impl Segments {
@@ -125,7 +127,8 @@ impl Segments {
         for (k, &m) in member_of.iter().enumerate() {
             read_by[m].iter().for_each(|&s| seg_columns[s].push(k));
         }
-        Some(Segments { windows, rows, member_of, read_by, columns: seg_columns })
+        let discrete = window.discrete_states().to_vec();
+        Some(Segments { windows, rows, member_of, read_by, columns: seg_columns, discrete })
     }
 
     /// The number of segments.
@@ -149,13 +152,27 @@ pub struct At<'a> {
 
 /// A segment's last evaluation (its anchor): the time, the unknowns its rows read and the reads
 /// outside the window there, and its rows; and how long its linear model is trusted from it.
-#[derive(Clone)]
 struct Anchor {
     t: f64,
     u: Vec<f64>,
     r: Vec<f64>,
     f: Vec<f64>,
     period: f64,
+}
+
+// By hand for `clone_from`: every attempt saves the anchors (`RowCache::start_attempt`), and
+// into the last attempt's vectors that costs no allocation.
+impl Clone for Anchor {
+    fn clone(&self) -> Anchor {
+        Anchor { t: self.t, u: self.u.clone(), r: self.r.clone(), f: self.f.clone(), period: self.period }
+    }
+    fn clone_from(&mut self, source: &Anchor) {
+        self.t = source.t;
+        self.u.clone_from(&source.u);
+        self.r.clone_from(&source.r);
+        self.f.clone_from(&source.f);
+        self.period = source.period;
+    }
 }
 
 /// The rows of a long window: each segment's last evaluation, and the rows of the segments that
@@ -165,8 +182,12 @@ pub struct RowCache {
     /// iteration's moves are measured.
     t: f64,
     u: Vec<f64>,
-    /// The discrete states the anchors were taken with: a change invalidates them.
+    /// The discrete states the anchors were taken with (those the rows depend on,
+    /// `Segments::discrete`): a change invalidates them. While a
+    /// caller promises they stay as they are (`trust_discrete`), the slice it passes (address
+    /// and length) is not compared again.
     d: Vec<f64>,
+    trusted_d: Option<(usize, usize)>,
     /// The window's rows as last given.
     f: Vec<f64>,
     anchors: Vec<Option<Anchor>>,
@@ -177,9 +198,10 @@ pub struct RowCache {
     /// Per segment, its reads (indices into `Linear::reads`).
     segment_reads: Vec<Vec<usize>>,
     /// Per segment, the linear model's terms: (its row's position, the column's position among
-    /// its columns, the column, the entry's index in the column), and the same for its reads.
-    terms: Vec<Vec<[usize; 4]>>,
-    read_terms: Vec<Vec<[usize; 4]>>,
+    /// its columns, the column, the entry's index in the column), and the same for its reads
+    /// (u32: the model runs over every quiet segment at each new time, through memory).
+    terms: Vec<Vec<[u32; 4]>>,
+    read_terms: Vec<Vec<[u32; 4]>>,
     /// Scratch: per member whether it moved beyond the linear model and whether it moved at
     /// all, per segment whether it is evaluated and whether its model is to be computed.
     large: Vec<bool>,
@@ -204,6 +226,7 @@ impl Default for RowCache {
             t: f64::NAN,
             u: Vec::new(),
             d: Vec::new(),
+            trusted_d: None,
             f: Vec::new(),
             anchors: Vec::new(),
             saved: Vec::new(),
@@ -263,20 +286,36 @@ impl RowCache {
         self.anchors.iter_mut().for_each(|a| *a = None);
     }
 
+    /// Checks the discrete states `d` once and takes the caller's word that they do not change
+    /// until `distrust_discrete` (a substeps' run: one step's discrete states throughout).
+    pub fn trust_discrete(&mut self, segments: &Segments, d: &[f64]) {
+        self.trusted_d = None;
+        self.check_discrete(segments, d);
+        self.trusted_d = Some((d.as_ptr() as usize, d.len()));
+    }
+
+    pub fn distrust_discrete(&mut self) {
+        self.trusted_d = None;
+    }
+
     /// Before a call: the anchors dropped if the discrete states changed, the reads' layout.
     fn prepare(&mut self, segments: &Segments, linear: Option<&Linear>, d: &[f64]) {
-        self.check_discrete(segments, d);
+        if self.trusted_d != Some((d.as_ptr() as usize, d.len())) || self.anchors.len() != segments.len() {
+            self.check_discrete(segments, d);
+        }
         if let Some(l) = linear {
             self.ensure_reads(segments, l);
         }
     }
 
-    /// Drops the anchors when the discrete states changed (the rows are another function).
+    /// Drops the anchors when the discrete states the rows depend on changed (the rows are then
+    /// another function; a valve's switch elsewhere in the train changes nothing here).
     fn check_discrete(&mut self, segments: &Segments, d: &[f64]) {
-        let same = self.d.len() == d.len() && self.d.iter().zip(d).all(|(a, b)| a.to_bits() == b.to_bits());
+        let read = &segments.discrete;
+        let same = self.d.len() == read.len() && read.iter().zip(&self.d).all(|(&i, a)| a.to_bits() == d[i].to_bits());
         if !same || self.anchors.len() != segments.len() {
             self.d.clear();
-            self.d.extend_from_slice(d);
+            self.d.extend(read.iter().map(|&i| d[i]));
             self.anchors.clear();
             self.anchors.resize_with(segments.len(), || None);
             self.t = f64::NAN;
@@ -302,13 +341,13 @@ impl RowCache {
         for (k, segs) in self.read_segments.iter().enumerate() {
             segs.iter().for_each(|&s| self.segment_reads[s].push(k));
         }
-        let terms_of = |s: usize, columns: &[usize], pattern: &[Vec<usize>]| -> Vec<[usize; 4]> {
+        let terms_of = |s: usize, columns: &[usize], pattern: &[Vec<usize>]| -> Vec<[u32; 4]> {
             let rows = &segments.rows[s];
             let mut terms = Vec::new();
             for (c, &j) in columns.iter().enumerate() {
                 for (e, r) in pattern[j].iter().enumerate() {
                     if let Some(p) = rows.iter().position(|q| q == r) {
-                        terms.push([p, c, j, e]);
+                        terms.push([p, c, j, e].map(|i| u32::try_from(i).expect("a window index")));
                     }
                 }
             }
@@ -326,9 +365,11 @@ impl RowCache {
         out.clear();
         out.extend_from_slice(&a.f);
         for &[p, c, j, e] in &self.terms[s] {
+            let (p, c, j, e) = (p as usize, c as usize, j as usize, e as usize);
             out[p] += linear.values[j][e] * (u[j] - a.u[c]);
         }
         for &[p, c, k, e] in &self.read_terms[s] {
+            let (p, c, k, e) = (p as usize, c as usize, k as usize, e as usize);
             out[p] += linear.read_values[k][e] * (x[linear.reads[k]] - a.r[c]);
         }
     }

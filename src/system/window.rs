@@ -31,6 +31,9 @@ pub struct Window {
     /// ... and those of them that are the stepper's DAE unknowns: (index into x, into
     /// `Workspace::z`); the others are the coupler nodes, solved here.
     dae_reads: Vec<(usize, usize)>,
+    /// The discrete states of every component the evaluation runs (indices into d), sorted:
+    /// nothing else in d changes the window's rows.
+    discrete: Vec<usize>,
 }
 
 impl Window {
@@ -41,6 +44,10 @@ impl Window {
     /// The body components of the window.
     pub fn bodies(&self) -> &[usize] {
         &self.bodies
+    }
+    /// The discrete states its rows depend on (indices into d, sorted).
+    pub fn discrete_states(&self) -> &[usize] {
+        &self.discrete
     }
 }
 
@@ -118,20 +125,36 @@ impl System {
             .filter(|(_, &z)| algebraic_nets.iter().any(|&(k, _)| k == z))
             .map(|(j, &z)| (n_y + j, z))
             .collect();
-        let filter = |list: &[usize]| list.iter().copied().filter(|&c| kept[c]).collect();
+        let filter = |list: &[usize]| list.iter().copied().filter(|&c| kept[c]).collect::<Vec<usize>>();
         let mut unknowns: Vec<usize> = bodies.iter().flat_map(|&b| self.state_unknowns(b)).collect();
         unknowns.sort_unstable();
+        let owners: Vec<usize> = self.phases.owners.iter().copied().filter(|&c| is_owner_of_read(c)).collect();
+        let (residual_comps, flow_comps, derivative_comps) =
+            (filter(&self.phases.residuals), filter(&self.phases.flows), filter(&self.phases.derivatives));
+        let block_comps = blocks.iter().flat_map(|&b| {
+            let block = &self.algebraic.blocks()[b];
+            block.potential_comps().iter().chain(block.residual_comps()).chain(block.flow_comps()).copied()
+        });
+        let mut discrete: Vec<usize> =
+            (owners.iter().chain(&residual_comps).chain(&flow_comps).chain(&derivative_comps))
+                .copied()
+                .chain(block_comps)
+                .flat_map(|c| self.discrete.of_component(c))
+                .collect();
+        discrete.sort_unstable();
+        discrete.dedup();
         Window {
             bodies: bodies.to_vec(),
             unknowns,
-            owners: self.phases.owners.iter().copied().filter(|&c| is_owner_of_read(c)).collect(),
+            owners,
             blocks,
-            residual_comps: filter(&self.phases.residuals),
-            flow_comps: filter(&self.phases.flows),
-            derivative_comps: filter(&self.phases.derivatives),
+            residual_comps,
+            flow_comps,
+            derivative_comps,
             flow_nets,
             algebraic_nets,
             dae_reads,
+            discrete,
         }
     }
 
