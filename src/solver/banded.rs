@@ -95,14 +95,18 @@ impl BandedLu {
                     self.values.swap(a, b);
                 }
             }
+            let n = right - k;
             for i in k + 1..=last {
                 let ik = self.at(i, k);
                 let l = self.values[ik] / pivot;
                 self.values[ik] = l;
                 if l != 0.0 {
-                    for c in k + 1..=right {
-                        let (ic, kc) = (self.at(i, c), self.at(k, c));
-                        self.values[ic] -= l * self.values[kc];
+                    // Row k's columns k + 1 ..= right and row i's same columns, both contiguous;
+                    // row i's start (i - k)(width - 1) >= kl + ku entries after row k's.
+                    let (src, dst) = (self.at(k, k + 1), self.at(i, k + 1));
+                    let (head, tail) = self.values.split_at_mut(dst);
+                    for (x, &y) in tail[..n].iter_mut().zip(&head[src..src + n]) {
+                        *x -= l * y;
                     }
                 }
             }

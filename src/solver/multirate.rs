@@ -939,6 +939,7 @@ impl Substepper<'_> {
     ) -> Result<Option<Vec<f64>>, StepFailure> {
         let m = x.len();
         let mut f = vec![0.0; m];
+        let mut dx = vec![0.0; m];
         let mut prev = f64::INFINITY;
         let mut refreshed = false;
         let mut restarted = false;
@@ -955,7 +956,9 @@ impl Substepper<'_> {
                 restarted = true;
                 (prev, it) = (f64::INFINITY, 0);
             }
-            let mut dx: Vec<f64> = (0..m).map(|i| rhs[i] + D * h * f[i] - x[i]).collect();
+            for (i, di) in dx.iter_mut().enumerate() {
+                *di = rhs[i] + D * h * f[i] - x[i];
+            }
             block.lu.as_ref().expect("factorised").solve(&mut dx);
             let dn = self.squared_norm(&dx).sqrt();
             if !dn.is_finite() {
