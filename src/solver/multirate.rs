@@ -38,6 +38,13 @@ use nalgebra::DMatrix;
 
 const D: f64 = GAMMA / 2.0;
 
+/// How many times a stage's Newton iteration may refresh the columns near its worst body
+/// (`Substepper::refresh_near`) before a slow contraction fails it; a failure with a Jacobian
+/// from before the substep recomputes the window's whole Jacobian. Once (sessions 18-20): on the
+/// 300-car stop 307 whole Jacobians, 1 550 885 bodies evaluated; twice 165 and 1 219 494; three
+/// times 142 and 1 187 776 (75 cars: 97 / 55 / 56 Jacobians, 272 881 / 251 088 / 258 361 bodies).
+const NEAR_REFRESHES: usize = 3;
+
 /// When and how wide a window is used.
 #[derive(Clone, Debug)]
 pub struct Settings {
@@ -941,7 +948,7 @@ impl Substepper<'_> {
         let mut f = vec![0.0; m];
         let mut dx = vec![0.0; m];
         let mut prev = f64::INFINITY;
-        let mut refreshed = false;
+        let mut refreshed = 0;
         let mut restarted = false;
         let mut it = 0;
         while it < newton.max_iterations {
@@ -969,10 +976,11 @@ impl Substepper<'_> {
             }
             let rate = dn / prev;
             // Slow contraction: a gear's kink between the Jacobian's point and the iterate. The
-            // columns of the body moving most and its neighbours are refreshed there, once, by a
-            // few evaluations of their rows alone, and the iteration starts again.
-            if it > 0 && rate > newton.refresh_above_rate && !refreshed {
-                refreshed = true;
+            // columns of the body moving most and its neighbours are refreshed there, by a few
+            // evaluations of their rows alone, and the iteration starts again (up to
+            // `NEAR_REFRESHES` times: the front may cross kinks at more than one coupler).
+            if it > 0 && rate > newton.refresh_above_rate && refreshed < NEAR_REFRESHES {
+                refreshed += 1;
                 let worst =
                     (0..m).max_by(|&a, &b| (dx[a] * self.weights[a]).abs().total_cmp(&(dx[b] * self.weights[b]).abs()));
                 self.refresh_near(t, x, block, block.member_of[worst.unwrap_or(0)])?;
