@@ -366,7 +366,15 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
     }
     let before = c.rows(1.0, &x);
     let (reads, read_pattern, read_values) = (&[], &[], &[]);
-    let linear = Linear { pattern: &pattern, values: &values, reads, read_pattern, read_values, weights: &weights };
+    let linear = Linear {
+        pattern: &pattern,
+        values: &values,
+        reads,
+        read_pattern,
+        read_values,
+        weights: &weights,
+        generation: 0,
+    };
     let mut cache = RowCache::new();
     cache.store(&c.segments, Some(&linear), At { t: 1.0, u: &c.u_of(&x), x: &x, d: &d }, &before);
     let mut rows = vec![f64::NAN; m];
@@ -406,7 +414,15 @@ fn quiet_segments_follow_their_linear_model_in_time() {
     let m = c.window.unknowns().len();
     let weights: Vec<f64> = c.u_of(&x0).iter().map(|u| 1.0 / (1e-6 + 1e-5 * u.abs())).collect();
     let (reads, read_pattern, read_values) = (&[], &[], &[]);
-    let linear = Linear { pattern: &pattern, values: &values, reads, read_pattern, read_values, weights: &weights };
+    let linear = Linear {
+        pattern: &pattern,
+        values: &values,
+        reads,
+        read_pattern,
+        read_values,
+        weights: &weights,
+        generation: 0,
+    };
     // The bodies move along their derivatives at the start (the rows are d(s, v)/dt).
     let f0 = c.rows(1.0, &x0);
     let unknowns = c.window.unknowns().to_vec();

@@ -72,6 +72,26 @@ impl BandedLu {
         self.values[k] += v;
     }
 
+    /// Sets I - c A for A given by columns (`pattern[j]` its rows, `values[j]` the entries),
+    /// within the bandwidths given to `new`, in place of what was stored.
+    pub fn set_identity_minus(&mut self, c: f64, pattern: &[Vec<usize>], values: &[Vec<f64>]) {
+        self.clear();
+        for (j, (rows, vals)) in pattern.iter().zip(values).enumerate() {
+            let d = self.at(j, j);
+            self.values[d] += 1.0;
+            for (&r, &v) in rows.iter().zip(vals) {
+                assert!(
+                    j <= r + self.ku && r <= j + self.kl,
+                    "entry ({r}, {j}) outside the band ({}, {})",
+                    self.kl,
+                    self.ku
+                );
+                let k = self.at(r, j);
+                self.values[k] -= c * v;
+            }
+        }
+    }
+
     /// Factorises in place; false when a pivot column is zero or not finite (singular).
     pub fn factor(&mut self) -> bool {
         let m = self.m;
@@ -90,10 +110,10 @@ impl BandedLu {
             }
             self.pivots[k] = p;
             if p != k {
-                for c in k..=right {
-                    let (a, b) = (self.at(k, c), self.at(p, c));
-                    self.values.swap(a, b);
-                }
+                // Both rows' columns k ..= right are contiguous; row p's come later.
+                let (a, b, n) = (self.at(k, k), self.at(p, k), right - k + 1);
+                let (head, tail) = self.values.split_at_mut(b);
+                head[a..a + n].swap_with_slice(&mut tail[..n]);
             }
             let n = right - k;
             for i in k + 1..=last {

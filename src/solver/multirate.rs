@@ -191,6 +191,8 @@ struct Block {
     read_pattern: Vec<Vec<usize>>,
     read_values: Vec<Vec<f64>>,
     read_colours: Vec<Vec<usize>>,
+    /// Counts the changes of `values` and `read_values` (`segments::Linear::generation`).
+    generation: u64,
     /// A long window's rows by segments, kept from step to step (`segments::RowCache`).
     cache: RowCache,
     /// The last substep of the last refined step, for the next step's first predictor.
@@ -257,19 +259,12 @@ impl Block {
             return true;
         }
         let (kl, ku) = self.bandwidths;
-        let mut w = match self.lu.take().or_else(|| self.lu_spare.take()) {
-            Some(mut w) => {
-                w.clear();
-                w
-            }
-            None => BandedLu::new(self.pattern.len(), kl, ku),
-        };
-        for (b, rows) in self.pattern.iter().enumerate() {
-            w.add(b, b, 1.0);
-            for (k, &r) in rows.iter().enumerate() {
-                w.add(r, b, -c * self.values[b][k]);
-            }
-        }
+        let mut w = self
+            .lu
+            .take()
+            .or_else(|| self.lu_spare.take())
+            .unwrap_or_else(|| BandedLu::new(self.pattern.len(), kl, ku));
+        w.set_identity_minus(c, &self.pattern, &self.values);
         if w.factor() {
             self.lu = Some(w);
         } else {
@@ -295,6 +290,7 @@ impl Block {
             read_pattern: &self.read_pattern,
             read_values: &self.read_values,
             weights,
+            generation: self.generation,
         }
     }
 
@@ -470,6 +466,7 @@ impl Multirate {
                     block.read_values[k][e] = at.map_or(0.0, |p| values[p]);
                 }
             }
+            block.generation += 1;
             block.valid = true;
             block.fresh = false;
             block.drop_lu();
@@ -702,6 +699,8 @@ impl Multirate {
             }
             sub.set_weights(&u, start.atol, start.rtol);
             if !block.valid {
+                // (The entries change from here, also when a difference fails half-way.)
+                block.generation += 1;
                 let rows = match sub.jacobian(t, &u, &block.pattern, &block.colours, &mut block.values) {
                     Ok(rows) => rows,
                     Err(e) => {
@@ -714,6 +713,7 @@ impl Multirate {
                     break;
                 }
                 self.stats.jacobians += 1;
+                block.generation += 1;
                 block.valid = true;
                 block.fresh = true;
                 block.drop_lu();
@@ -1046,6 +1046,7 @@ impl Substepper<'_> {
         for (j, values) in new_values {
             block.values[j] = values;
         }
+        block.generation += 1;
         Ok(())
     }
 

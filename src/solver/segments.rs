@@ -73,6 +73,9 @@ pub struct Linear<'a> {
     pub read_values: &'a [Vec<f64>],
     /// Per window unknown, one over its tolerance.
     pub weights: &'a [f64],
+    /// Changes whenever `values` or `read_values` do: the cache keeps each segment's entries
+    /// in the order its model reads them, and copies them again only then.
+    pub generation: u64,
 }
 
 /// The segments of a window: what each evaluates and which rows it gives.
@@ -202,6 +205,14 @@ pub struct RowCache {
     /// (u32: the model runs over every quiet segment at each new time, through memory).
     terms: Vec<Vec<[u32; 4]>>,
     read_terms: Vec<Vec<[u32; 4]>>,
+    /// Per segment, the Jacobian's entries of its terms and read terms, in their order, as of
+    /// the `Linear::generation` stored beside them.
+    term_values: Vec<Vec<f64>>,
+    read_term_values: Vec<Vec<f64>>,
+    term_generation: Vec<Option<u64>>,
+    /// Scratch: a segment's moves since its anchor, per column and per read.
+    moves: Vec<f64>,
+    read_moves: Vec<f64>,
     /// Scratch: per member whether it moved beyond the linear model and whether it moved at
     /// all, per segment whether it is evaluated and whether its model is to be computed.
     large: Vec<bool>,
@@ -234,6 +245,11 @@ impl Default for RowCache {
             segment_reads: Vec::new(),
             terms: Vec::new(),
             read_terms: Vec::new(),
+            term_values: Vec::new(),
+            read_term_values: Vec::new(),
+            term_generation: Vec::new(),
+            moves: Vec::new(),
+            read_moves: Vec::new(),
             large: Vec::new(),
             moved: Vec::new(),
             stale: Vec::new(),
@@ -356,21 +372,40 @@ impl RowCache {
         self.terms = (0..segments.len()).map(|s| terms_of(s, &segments.columns[s], linear.pattern)).collect();
         self.read_terms =
             (0..segments.len()).map(|s| terms_of(s, &self.segment_reads[s], linear.read_pattern)).collect();
+        self.term_values = vec![Vec::new(); segments.len()];
+        self.read_term_values = vec![Vec::new(); segments.len()];
+        self.term_generation = vec![None; segments.len()];
+    }
+
+    /// Copies segment `s`'s Jacobian entries into its terms' order, unless they are current.
+    fn ensure_term_values(&mut self, linear: &Linear, s: usize) {
+        if self.term_generation[s] == Some(linear.generation) {
+            return;
+        }
+        let entry = |values: &[Vec<f64>], t: &[u32; 4]| values[t[2] as usize][t[3] as usize];
+        self.term_values[s].clear();
+        self.term_values[s].extend(self.terms[s].iter().map(|t| entry(linear.values, t)));
+        self.read_term_values[s].clear();
+        self.read_term_values[s].extend(self.read_terms[s].iter().map(|t| entry(linear.read_values, t)));
+        self.term_generation[s] = Some(linear.generation);
     }
 
     /// Segment `s`'s rows by the linear model from its anchor, at window unknowns u and point x,
     /// into `out` (its rows, in `Segments::rows` order).
-    fn model(&self, linear: &Linear, s: usize, u: &[f64], x: &[f64], out: &mut Vec<f64>) {
+    fn model(&mut self, segments: &Segments, linear: &Linear, s: usize, u: &[f64], x: &[f64], out: &mut Vec<f64>) {
+        self.ensure_term_values(linear, s);
         let a = self.anchors[s].as_ref().expect("an anchor");
+        self.moves.clear();
+        self.moves.extend(segments.columns[s].iter().zip(&a.u).map(|(&j, &au)| u[j] - au));
+        self.read_moves.clear();
+        self.read_moves.extend(self.segment_reads[s].iter().zip(&a.r).map(|(&k, &ar)| x[linear.reads[k]] - ar));
         out.clear();
         out.extend_from_slice(&a.f);
-        for &[p, c, j, e] in &self.terms[s] {
-            let (p, c, j, e) = (p as usize, c as usize, j as usize, e as usize);
-            out[p] += linear.values[j][e] * (u[j] - a.u[c]);
+        for (&[p, c, ..], &v) in self.terms[s].iter().zip(&self.term_values[s]) {
+            out[p as usize] += v * self.moves[c as usize];
         }
-        for &[p, c, k, e] in &self.read_terms[s] {
-            let (p, c, k, e) = (p as usize, c as usize, k as usize, e as usize);
-            out[p] += linear.read_values[k][e] * (x[linear.reads[k]] - a.r[c]);
+        for (&[p, c, ..], &v) in self.read_terms[s].iter().zip(&self.read_term_values[s]) {
+            out[p as usize] += v * self.read_moves[c as usize];
         }
     }
 
@@ -386,7 +421,7 @@ impl RowCache {
             period = if age < 0.0 { 0.0 } else { old.period };
             if age > 0.0 {
                 let mut modelled = std::mem::take(&mut self.segment_rows);
-                self.model(l, s, u, x, &mut modelled);
+                self.model(segments, l, s, u, x, &mut modelled);
                 let defect = rows
                     .iter()
                     .zip(&modelled)
@@ -505,8 +540,11 @@ impl RowCache {
         }
         let mut modelled = std::mem::take(&mut self.segment_rows);
         let mut any = false;
-        for s in (0..segments.len()).filter(|&s| !self.stale[s] && self.dirty[s]) {
-            self.model(linear, s, at.u, at.x, &mut modelled);
+        for s in 0..segments.len() {
+            if self.stale[s] || !self.dirty[s] {
+                continue;
+            }
+            self.model(segments, linear, s, at.u, at.x, &mut modelled);
             for (&r, &v) in segments.rows[s].iter().zip(&modelled) {
                 any |= self.f[r].to_bits() != v.to_bits();
                 self.f[r] = v;
