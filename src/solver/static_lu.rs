@@ -17,16 +17,18 @@ use faer::sparse::linalg::lu::simplicial::SimplicialLu;
 /// pivoting every time; at 0.1 (UMFPACK's) 990 pivot.
 pub const PIVOT_TOLERANCE: f64 = 0.001;
 
-/// A compressed-column triangle: the entries of column k are `idx[ptr[k]..ptr[k + 1]]`.
+/// A compressed-column triangle: the entries of column k are `idx[ptr[k]..ptr[k + 1]]`. The
+/// indices are u32 (the model's size is bounded, limits.rs): on the 300-car train L and U hold
+/// 33 000 entries, and the refactorisation streams through them from beyond the L2 cache.
 #[derive(Debug, Default)]
 struct Triangle {
     ptr: Vec<usize>,
-    idx: Vec<usize>,
+    idx: Vec<u32>,
     val: Vec<f64>,
 }
 
 impl Triangle {
-    fn column(&self, k: usize) -> (&[usize], &[f64]) {
+    fn column(&self, k: usize) -> (&[u32], &[f64]) {
         let range = self.ptr[k]..self.ptr[k + 1];
         (&self.idx[range.clone()], &self.val[range])
     }
@@ -39,6 +41,9 @@ pub struct StaticLu {
     row_perm: Vec<usize>,
     /// Original row -> its pivot position.
     row_position: Vec<usize>,
+    /// Per stored entry of the matrix refactorised (its compressed columns, the pattern of the
+    /// pivoting factorisation's), its row's pivot position; filled at the first refactorisation.
+    entry_position: Vec<u32>,
     /// Strictly lower part of L, rows in no particular order.
     lower: Triangle,
     /// Strictly upper part of U, rows ascending (an order in which the column's elimination
@@ -64,6 +69,7 @@ impl StaticLu {
     pub fn from_pivoting(lu: &SimplicialLu<usize, f64>, row_perm: &[usize], col_perm: &[usize]) -> StaticLu {
         let n = row_perm.len();
         let (l, u) = (lu.l_factor_unsorted(), lu.u_factor_unsorted());
+        let narrow = |i: usize| u32::try_from(i).expect("pivot positions fit in 32 bits (limits.rs bounds the model)");
         let mut lower = Triangle { ptr: vec![0], ..Default::default() };
         let mut upper = Triangle { ptr: vec![0], ..Default::default() };
         let mut diagonal = vec![0.0; n];
@@ -71,7 +77,7 @@ impl StaticLu {
         for (k, diagonal_k) in diagonal.iter_mut().enumerate() {
             for (i, &v) in l.row_idx_of_col(k).zip(l.val_of_col(k)) {
                 if i != k {
-                    lower.idx.push(i);
+                    lower.idx.push(narrow(i));
                     lower.val.push(v);
                 }
             }
@@ -85,7 +91,7 @@ impl StaticLu {
                 }
             }
             column.sort_unstable_by_key(|&(i, _)| i);
-            upper.idx.extend(column.iter().map(|&(i, _)| i));
+            upper.idx.extend(column.iter().map(|&(i, _)| narrow(i)));
             upper.val.extend(column.iter().map(|&(_, v)| v));
             upper.ptr.push(upper.idx.len());
         }
@@ -97,6 +103,7 @@ impl StaticLu {
             col_perm: col_perm.to_vec(),
             row_perm: row_perm.to_vec(),
             row_position,
+            entry_position: Vec::new(),
             lower,
             upper,
             inverse_diagonal: diagonal.iter().map(|d| 1.0 / d).collect(),
@@ -109,38 +116,42 @@ impl StaticLu {
     /// sequence. False when a pivot is zero or below [`PIVOT_TOLERANCE`] of its column's largest
     /// candidate: the factors are then unusable, and the matrix needs pivoting again.
     pub fn refactor(&mut self, a: &Columns) -> bool {
+        if self.entry_position.len() != a.row_idx.len() {
+            let position = |&r: &usize| u32::try_from(self.row_position[r]).expect("pivot positions fit in 32 bits");
+            self.entry_position = a.row_idx.iter().map(position).collect();
+        }
         let x = &mut self.work;
         for k in 0..self.col_perm.len() {
             let j = self.col_perm[k];
             for p in a.col_ptr[j]..a.col_ptr[j + 1] {
-                x[self.row_position[a.row_idx[p]]] = a.val[p];
+                x[self.entry_position[p] as usize] = a.val[p];
             }
             // Left-looking: subtract the earlier columns of L that U's pattern names, in
             // ascending order.
             for p in self.upper.ptr[k]..self.upper.ptr[k + 1] {
-                let i = self.upper.idx[p];
+                let i = self.upper.idx[p] as usize;
                 let u_ik = x[i];
                 x[i] = 0.0;
                 self.upper.val[p] = u_ik;
                 if u_ik != 0.0 {
                     let (rows, vals) = self.lower.column(i);
                     for (&r, &l) in rows.iter().zip(vals) {
-                        x[r] -= l * u_ik;
+                        x[r as usize] -= l * u_ik;
                     }
                 }
             }
             let pivot = x[k];
             x[k] = 0.0;
             let (start, end) = (self.lower.ptr[k], self.lower.ptr[k + 1]);
-            let largest = self.lower.idx[start..end].iter().fold(0.0f64, |m, &r| m.max(x[r].abs()));
+            let largest = self.lower.idx[start..end].iter().fold(0.0f64, |m, &r| m.max(x[r as usize].abs()));
             if pivot == 0.0 || pivot.abs() < PIVOT_TOLERANCE * largest {
-                self.lower.idx[start..end].iter().for_each(|&r| x[r] = 0.0);
+                self.lower.idx[start..end].iter().for_each(|&r| x[r as usize] = 0.0);
                 return false;
             }
             self.diagonal[k] = pivot;
             self.inverse_diagonal[k] = 1.0 / pivot;
             for p in start..end {
-                let r = self.lower.idx[p];
+                let r = self.lower.idx[p] as usize;
                 self.lower.val[p] = x[r] / pivot;
                 x[r] = 0.0;
             }
@@ -159,7 +170,7 @@ impl StaticLu {
             if wk != 0.0 {
                 let (rows, vals) = self.lower.column(k);
                 for (&r, &l) in rows.iter().zip(vals) {
-                    w[r] -= l * wk;
+                    w[r as usize] -= l * wk;
                 }
             }
         }
@@ -169,7 +180,7 @@ impl StaticLu {
             if wk != 0.0 {
                 let (rows, vals) = self.upper.column(k);
                 for (&r, &u) in rows.iter().zip(vals) {
-                    w[r] -= u * wk;
+                    w[r as usize] -= u * wk;
                 }
             }
         }
