@@ -338,6 +338,23 @@ fn segment_rows_are_the_whole_windows() {
     assert!(!cache.evaluate(&c.sys, &mut c.ws, &c.segments, None, at, &mut by_segments).unwrap());
 }
 
+/// The window's linear model by its Jacobian block alone (no reads outside the window).
+fn model_without_reads<'a>(
+    pattern: &'a [Vec<usize>],
+    values: &'a [Vec<f64>],
+    weights: &'a [f64],
+) -> consist::solver::segments::Linear<'a> {
+    consist::solver::segments::Linear {
+        pattern,
+        values,
+        reads: &[],
+        read_pattern: &[],
+        read_values: &[],
+        weights,
+        generation: 0,
+    }
+}
+
 /// With the window's Jacobian block (`segments::Linear`), bodies that moved by less than
 /// `LINEAR_MOVE` of their tolerance change the rows by the block's linear model and only the
 /// segments that read a body that moved further are evaluated: those rows are bit for bit the
@@ -345,7 +362,7 @@ fn segment_rows_are_the_whole_windows() {
 /// closer to the whole window's than the unchanged row was.
 #[test]
 fn small_moves_change_the_rows_by_the_jacobian_block() {
-    use consist::solver::segments::{At, Linear, RowCache, LINEAR_MOVE};
+    use consist::solver::segments::{At, RowCache, LINEAR_MOVE};
     let mut c = EveryBody::new();
     let (x, d, bodies) = (c.x.clone(), c.d.clone(), c.sys.bodies());
     let (pattern, values) = c.jacobian_columns();
@@ -365,16 +382,7 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
         moved[r.start + 1] += dv;
     }
     let before = c.rows(1.0, &x);
-    let (reads, read_pattern, read_values) = (&[], &[], &[]);
-    let linear = Linear {
-        pattern: &pattern,
-        values: &values,
-        reads,
-        read_pattern,
-        read_values,
-        weights: &weights,
-        generation: 0,
-    };
+    let linear = model_without_reads(&pattern, &values, &weights);
     let mut cache = RowCache::new();
     cache.store(&c.segments, Some(&linear), At { t: 1.0, u: &c.u_of(&x), x: &x, d: &d }, &before);
     let mut rows = vec![f64::NAN; m];
@@ -407,22 +415,13 @@ fn small_moves_change_the_rows_by_the_jacobian_block() {
 /// within the 8 times a doubled period can grow it by).
 #[test]
 fn quiet_segments_follow_their_linear_model_in_time() {
-    use consist::solver::segments::{At, Linear, RowCache, LAZY_DEFECT};
+    use consist::solver::segments::{At, RowCache, LAZY_DEFECT};
     let mut c = EveryBody::new();
     let (x0, d) = (c.x.clone(), c.d.clone());
     let (pattern, values) = c.jacobian_columns();
     let m = c.window.unknowns().len();
     let weights: Vec<f64> = c.u_of(&x0).iter().map(|u| 1.0 / (1e-6 + 1e-5 * u.abs())).collect();
-    let (reads, read_pattern, read_values) = (&[], &[], &[]);
-    let linear = Linear {
-        pattern: &pattern,
-        values: &values,
-        reads,
-        read_pattern,
-        read_values,
-        weights: &weights,
-        generation: 0,
-    };
+    let linear = model_without_reads(&pattern, &values, &weights);
     // The bodies move along their derivatives at the start (the rows are d(s, v)/dt).
     let f0 = c.rows(1.0, &x0);
     let unknowns = c.window.unknowns().to_vec();
