@@ -685,7 +685,7 @@ impl Multirate {
         block.drop_lu();
         sub.cache = std::mem::take(&mut block.cache);
         if let Some(segments) = &block.segments {
-            sub.cache.trust_discrete(segments, start.d);
+            sub.cache.check_discrete(segments, start.d);
         }
         let last_substep = block.last_substep.take();
         let mut failure = None;
@@ -784,7 +784,6 @@ impl Multirate {
         self.stats.segment_evaluations += std::mem::take(&mut sub.cache.segment_evaluations);
         self.stats.linear_evaluations += std::mem::take(&mut sub.cache.linear_evaluations);
         self.stats.modelled_segments += std::mem::take(&mut sub.cache.modelled_segments);
-        sub.cache.distrust_discrete();
         block.cache = std::mem::take(&mut sub.cache);
         a.block = block;
         if let Some(f) = failure {

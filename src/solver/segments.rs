@@ -186,11 +186,8 @@ pub struct RowCache {
     t: f64,
     u: Vec<f64>,
     /// The discrete states the anchors were taken with (those the rows depend on,
-    /// `Segments::discrete`): a change invalidates them. While a
-    /// caller promises they stay as they are (`trust_discrete`), the slice it passes (address
-    /// and length) is not compared again.
+    /// `Segments::discrete`): a change invalidates them.
     d: Vec<f64>,
-    trusted_d: Option<(usize, usize)>,
     /// The window's rows as last given.
     f: Vec<f64>,
     anchors: Vec<Option<Anchor>>,
@@ -237,7 +234,6 @@ impl Default for RowCache {
             t: f64::NAN,
             u: Vec::new(),
             d: Vec::new(),
-            trusted_d: None,
             f: Vec::new(),
             anchors: Vec::new(),
             saved: Vec::new(),
@@ -302,31 +298,20 @@ impl RowCache {
         self.anchors.iter_mut().for_each(|a| *a = None);
     }
 
-    /// Checks the discrete states `d` once and takes the caller's word that they do not change
-    /// until `distrust_discrete` (a substeps' run: one step's discrete states throughout).
-    pub fn trust_discrete(&mut self, segments: &Segments, d: &[f64]) {
-        self.trusted_d = None;
-        self.check_discrete(segments, d);
-        self.trusted_d = Some((d.as_ptr() as usize, d.len()));
-    }
-
-    pub fn distrust_discrete(&mut self) {
-        self.trusted_d = None;
-    }
-
     /// Before a call: the anchors dropped if the discrete states changed, the reads' layout.
     fn prepare(&mut self, segments: &Segments, linear: Option<&Linear>, d: &[f64]) {
-        if self.trusted_d != Some((d.as_ptr() as usize, d.len())) || self.anchors.len() != segments.len() {
-            self.check_discrete(segments, d);
-        }
+        self.check_discrete(segments, d);
         if let Some(l) = linear {
             self.ensure_reads(segments, l);
         }
     }
 
     /// Drops the anchors when the discrete states the rows depend on changed (the rows are then
-    /// another function; a valve's switch elsewhere in the train changes nothing here).
-    fn check_discrete(&mut self, segments: &Segments, d: &[f64]) {
+    /// another function; a valve's switch elsewhere in the train changes nothing here). Every
+    /// call checks; a run of substeps checks first too, before its first attempt saves the
+    /// anchors (`start_attempt`), so that a failed attempt cannot restore anchors of other
+    /// discrete states.
+    pub fn check_discrete(&mut self, segments: &Segments, d: &[f64]) {
         let read = &segments.discrete;
         let same = self.d.len() == read.len() && read.iter().zip(&self.d).all(|(&i, a)| a.to_bits() == d[i].to_bits());
         if !same || self.anchors.len() != segments.len() {
