@@ -304,7 +304,7 @@ impl<'a> Integrator<'a> {
             accepted_or_failed => return Ok(accepted_or_failed),
         };
         let stepper = &self.stepper;
-        mr.set_jacobian(|j| stepper.jacobian_column(j));
+        mr.set_jacobian(stepper.jacobian_bodies_time(), |j| stepper.jacobian_column(j));
         let (f0, newton) = (self.stepper.f_n.clone(), self.stepper.newton_options().clone());
         let start = Start {
             t,

@@ -165,6 +165,9 @@ struct Block {
     colours: Vec<Vec<usize>>,
     bandwidths: (usize, usize),
     values: Vec<Vec<f64>>,
+    /// The time of the point the values were computed at as a whole (by the window's own
+    /// differences, or in the whole Jacobian they were copied from).
+    values_t: f64,
     /// Whether the values are to be recomputed, and whether they were computed at this
     /// substep's start (a Newton failure then shrinks the substep, else it recomputes them).
     valid: bool,
@@ -242,6 +245,7 @@ impl Block {
             colours: crate::compiler::colour_columns(&pattern, pattern.len(), |_| true),
             bandwidths: BandedLu::bandwidths(&pattern),
             values: pattern.iter().map(|rows| vec![0.0; rows.len()]).collect(),
+            values_t: f64::NEG_INFINITY,
             pattern,
             lu_c: f64::NAN,
             member_bodies,
@@ -446,27 +450,32 @@ impl Multirate {
     }
 
     /// Sets the window's Jacobian block from the whole Jacobian's values, `column(j)` giving DAE
-    /// column j's rows and values (the substeps start with it; a substep's Newton failure
-    /// recomputes it by the window's own differences).
-    pub fn set_jacobian<'j>(&mut self, column: impl Fn(usize) -> (&'j [usize], &'j [f64])) {
+    /// column j's rows and values, computed at time `at` (the substeps start with it; a
+    /// substep's Newton failure recomputes it by the window's own differences). A block the
+    /// window computed later itself is kept: the whole Jacobian's bodies' columns can be many
+    /// steps old (on the 300-car stop, 55 whole Jacobians against 195 steps of substeps).
+    pub fn set_jacobian<'j>(&mut self, at: f64, column: impl Fn(usize) -> (&'j [usize], &'j [f64])) {
         if let Some(a) = self.active.as_mut() {
             let unknowns = a.window.unknowns();
             let block = &mut a.block;
-            for (b, &j) in unknowns.iter().enumerate() {
-                let (rows, values) = column(j);
-                for (k, &r) in block.pattern[b].iter().enumerate() {
-                    let at = rows.iter().position(|&i| i == unknowns[r]);
-                    block.values[b][k] = at.map_or(0.0, |p| values[p]);
+            if block.values_t <= at {
+                for (b, &j) in unknowns.iter().enumerate() {
+                    let (rows, values) = column(j);
+                    for (k, &r) in block.pattern[b].iter().enumerate() {
+                        let at = rows.iter().position(|&i| i == unknowns[r]);
+                        block.values[b][k] = at.map_or(0.0, |p| values[p]);
+                    }
                 }
-            }
-            for (k, &j) in block.reads.iter().enumerate() {
-                let (rows, values) = column(j);
-                for (e, &r) in block.read_pattern[k].iter().enumerate() {
-                    let at = rows.iter().position(|&i| i == unknowns[r]);
-                    block.read_values[k][e] = at.map_or(0.0, |p| values[p]);
+                for (k, &j) in block.reads.iter().enumerate() {
+                    let (rows, values) = column(j);
+                    for (e, &r) in block.read_pattern[k].iter().enumerate() {
+                        let at = rows.iter().position(|&i| i == unknowns[r]);
+                        block.read_values[k][e] = at.map_or(0.0, |p| values[p]);
+                    }
                 }
+                block.values_t = at;
+                block.generation += 1;
             }
-            block.generation += 1;
             block.valid = true;
             block.fresh = false;
             block.drop_lu();
@@ -714,6 +723,7 @@ impl Multirate {
                 }
                 self.stats.jacobians += 1;
                 block.generation += 1;
+                block.values_t = t;
                 block.valid = true;
                 block.fresh = true;
                 block.drop_lu();

@@ -193,6 +193,8 @@ pub struct Stepper<'a> {
     pub ws: Workspace,
     pub w: NewtonMatrix,
     jac: Vec<Vec<f64>>,
+    /// The time of the point the bodies' columns of `jac` were last computed at.
+    jac_bodies_t: f64,
     jac_fresh: bool,
     jac_valid: bool,
     factored_h: f64,
@@ -229,6 +231,7 @@ impl<'a> Stepper<'a> {
             ws: sys.workspace(),
             w: NewtonMatrix::new(sys)?,
             jac: sys.patterns().dae_columns().iter().map(|c| vec![0.0; c.len()]).collect(),
+            jac_bodies_t: f64::NEG_INFINITY,
             jac_fresh: false,
             jac_valid: false,
             factored_h: f64::NAN,
@@ -363,6 +366,7 @@ impl<'a> Stepper<'a> {
         self.sys.dae_jacobian(&mut self.ws, t, y, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
         self.stats.jacobians += 1;
         self.stats.rhs_evaluations += self.sys.patterns().dae_colours().len() as u64;
+        self.jac_bodies_t = t;
         self.jac_fresh = true;
         self.jac_valid = true;
         self.factored_h = f64::NAN;
@@ -460,6 +464,7 @@ impl<'a> Stepper<'a> {
                         .map_err(StepFailure::Eval)?;
                     self.stats.motion_jacobians += 1;
                     self.stats.rhs_evaluations += colours.len() as u64;
+                    self.jac_bodies_t = t;
                     motion_refreshed = true;
                 } else if !held && self.moves_a_body_most(&r) {
                     self.hold_bodies_at(x, &predicted);
@@ -469,6 +474,7 @@ impl<'a> Stepper<'a> {
                     self.sys.dae_jacobian(&mut self.ws, t, x, d, &f0, &mut self.jac).map_err(StepFailure::Eval)?;
                     self.stats.jacobians += 1;
                     self.stats.rhs_evaluations += self.sys.patterns().dae_colours().len() as u64;
+                    self.jac_bodies_t = t;
                     self.jac_fresh = true;
                     refreshed = true;
                 }
@@ -627,6 +633,11 @@ impl<'a> Stepper<'a> {
             }
             return Ok(None);
         }
+    }
+
+    /// The time of the point the Jacobian's columns of the bodies were last computed at.
+    pub fn jacobian_bodies_time(&self) -> f64 {
+        self.jac_bodies_t
     }
 
     /// The Jacobian's column j in hand: its rows and values.
