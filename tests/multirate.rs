@@ -198,6 +198,30 @@ fn refined_run_ends_where_single_rate_does(model: &str) {
 /// against not held: the brake side's unknowns agree within their Newton tolerance (the increment
 /// test is at 1e-3 of the error tolerance; 0.05 of it is allowed per unknown), and the held step
 /// leaves the bodies to the caller.
+/// The window of every body starts its substeps with the whole Jacobian's block unless it computed
+/// its own at a later point: the whole Jacobian is kept for many steps, and its bodies' columns
+/// were from the brake application while the run-in front's substeps recomputed the window's
+/// (on the 300-car stop 142 window Jacobians with the whole one copied at every step, 20 so).
+#[test]
+fn the_window_keeps_its_jacobian_when_newer_than_the_whole_ones() {
+    let sys = consist::load_system(&repo("models/train_25_ecp.yaml")).unwrap().1;
+    let mut mr = consist::solver::multirate::Multirate::new(&sys, Default::default()).unwrap();
+    mr.use_all_bodies(&sys);
+    let columns = sys.patterns().dae_columns();
+    let constant = |v: f64| -> Vec<Vec<f64>> { columns.iter().map(|rows| vec![v; rows.len()]).collect() };
+    let (first, second) = (constant(1.0), constant(2.0));
+    let entries = |mr: &consist::solver::multirate::Multirate| -> Vec<f64> {
+        mr.window_jacobian_values().expect("a window").iter().flatten().copied().collect()
+    };
+    mr.set_jacobian(1.0, |j| (&columns[j][..], &first[j][..]));
+    let at_one = entries(&mr);
+    assert!(!at_one.is_empty() && at_one.iter().all(|&v| v == 1.0), "copied from the whole Jacobian at t = 1");
+    mr.set_jacobian(0.5, |j| (&columns[j][..], &second[j][..]));
+    assert_eq!(entries(&mr), at_one, "a whole Jacobian from before the block's is not copied");
+    mr.set_jacobian(2.0, |j| (&columns[j][..], &second[j][..]));
+    assert!(entries(&mr).iter().all(|&v| v == 2.0), "a later whole Jacobian is");
+}
+
 #[test]
 fn a_held_stage_solves_the_brake_side_as_the_whole_stage() {
     use consist::solver::trbdf2::{Stepper, Tolerances};

@@ -482,6 +482,11 @@ impl Multirate {
         }
     }
 
+    /// The window's Jacobian block by columns (window indices), when there is a window.
+    pub fn window_jacobian_values(&self) -> Option<&[Vec<f64>]> {
+        self.active.as_ref().map(|a| &a.block.values[..])
+    }
+
     /// Chooses the window from a whole step's local errors (`weighted_error`, error times weight
     /// per DAE unknown): the bodies within `Settings::flag_fraction` of the largest body's share,
     /// when together they carry `Settings::min_error_share` of it. Returns whether there is one.
