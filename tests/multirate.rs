@@ -192,12 +192,6 @@ fn refined_run_ends_where_single_rate_does(model: &str) {
     }
 }
 
-/// A stage that holds the bodies solves the brake side as the whole stage does: nothing on the
-/// brake side reads the bodies, so W is block triangular (`Stepper::set_mechanics`). One step
-/// of 10 ms from the 75-car ECP stop at 6 s (the brakes applying since 5 s), held from its start
-/// against not held: the brake side's unknowns agree within their Newton tolerance (the increment
-/// test is at 1e-3 of the error tolerance; 0.05 of it is allowed per unknown), and the held step
-/// leaves the bodies to the caller.
 /// The window of every body starts its substeps with the whole Jacobian's block unless it computed
 /// its own at a later point: the whole Jacobian is kept for many steps, and its bodies' columns
 /// were from the brake application while the run-in front's substeps recomputed the window's
@@ -222,6 +216,12 @@ fn the_window_keeps_its_jacobian_when_newer_than_the_whole_ones() {
     assert!(entries(&mr).iter().all(|&v| v == 2.0), "a later whole Jacobian is");
 }
 
+/// A stage that holds the bodies solves the brake side as the whole stage does: nothing on the
+/// brake side reads the bodies, so W is block triangular (`Stepper::set_mechanics`). One step
+/// of 10 ms from the 75-car ECP stop at 6 s (the brakes applying since 5 s), held from its start
+/// against not held: the brake side's unknowns agree within their Newton tolerance (the increment
+/// test is at 1e-3 of the error tolerance; 0.05 of it is allowed per unknown), and the held step
+/// leaves the bodies to the caller.
 #[test]
 fn a_held_stage_solves_the_brake_side_as_the_whole_stage() {
     use consist::solver::trbdf2::{Stepper, Tolerances};

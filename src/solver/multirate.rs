@@ -450,15 +450,15 @@ impl Multirate {
     }
 
     /// Sets the window's Jacobian block from the whole Jacobian's values, `column(j)` giving DAE
-    /// column j's rows and values, computed at time `at` (the substeps start with it; a
+    /// column j's rows and values, computed at time `computed_at` (the substeps start with it; a
     /// substep's Newton failure recomputes it by the window's own differences). A block the
     /// window computed later itself is kept: the whole Jacobian's bodies' columns can be many
     /// steps old (on the 300-car stop, 55 whole Jacobians against 195 steps of substeps).
-    pub fn set_jacobian<'j>(&mut self, at: f64, column: impl Fn(usize) -> (&'j [usize], &'j [f64])) {
+    pub fn set_jacobian<'j>(&mut self, computed_at: f64, column: impl Fn(usize) -> (&'j [usize], &'j [f64])) {
         if let Some(a) = self.active.as_mut() {
             let unknowns = a.window.unknowns();
             let block = &mut a.block;
-            if block.values_t <= at {
+            if block.values_t <= computed_at {
                 for (b, &j) in unknowns.iter().enumerate() {
                     let (rows, values) = column(j);
                     for (k, &r) in block.pattern[b].iter().enumerate() {
@@ -473,7 +473,7 @@ impl Multirate {
                         block.read_values[k][e] = at.map_or(0.0, |p| values[p]);
                     }
                 }
-                block.values_t = at;
+                block.values_t = computed_at;
                 block.generation += 1;
             }
             block.valid = true;
