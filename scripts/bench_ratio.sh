@@ -27,12 +27,13 @@ if [ -n "${BASELINE:-}" ]; then
     bins+=("$(realpath "$BASELINE")")
 fi
 
+# Criterion writes its reports under the working directory: the runs go where they cannot clutter.
 log=$(mktemp)
-trap 'rm -f "$log"' EXIT
+work=$(mktemp -d)
+trap 'rm -rf "$log" "$work"' EXIT
 for r in $(seq 1 "$rounds"); do
     for b in "${bins[@]}"; do
-        # Criterion writes its reports under the working directory: run where it cannot clutter.
-        (cd "$(mktemp -d)" && "$b" --bench --noplot ecp_stop_150s 2>/dev/null) |
+        (cd "$work" && "$b" --bench --noplot ecp_stop_150s 2>/dev/null) |
             grep -E "^trains/|time:" | paste - - |
             awk -v b="$b" -v r="$r" '{for (i = 1; i <= NF; i++) if ($i == "time:") print r, b, $1, $(i + 3), $(i + 4)}' |
             tee -a "$log" >&2
