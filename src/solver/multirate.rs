@@ -183,8 +183,8 @@ struct Block {
     member_of: Vec<usize>,
     member_unknowns: Vec<Vec<usize>>,
     member_neighbours: Vec<Vec<usize>>,
-    /// Per member, when used: the columns of it and its neighbours and the small window whose
-    /// rows those columns reach (`Substepper::refresh_near`).
+    /// Per member, when used: the rows of it and its neighbours, the columns they read and the
+    /// small window that evaluates those rows (`Block::ensure_near`, `Substepper::refresh_near`).
     near: std::collections::HashMap<usize, Near>,
     /// A long window's segments (`segments.rs`); `None` for a short one.
     segments: Option<Segments>,
@@ -205,9 +205,9 @@ struct Block {
 /// A few bodies' Jacobian columns and the window of the rows they reach.
 struct Near {
     /// Window indices of the columns, coloured; per column, per row of its pattern, the row's
-    /// index in `rows`.
+    /// index in `rows` when it is one of the refreshed rows (else the entry is kept).
     colours: Vec<Vec<usize>>,
-    row_in_rows: Vec<Vec<usize>>,
+    row_in_rows: Vec<Vec<Option<usize>>>,
     columns: Vec<usize>,
     rows: Window,
 }
@@ -298,28 +298,44 @@ impl Block {
         }
     }
 
-    /// The columns of member `m` and its neighbours, and the window of the rows they reach.
+    /// The rows of member `m` and its neighbours, and every column those rows read (their
+    /// members' neighbours' too), with the small window that evaluates those rows.
+    ///
+    /// Whole rows, not whole columns: a row whose entries came from two points is not the
+    /// linearisation of anything. A body's rows read the positions of its neighbours only through
+    /// the couplers' extensions, so at one point their position entries sum to zero and the rows'
+    /// linear model (`segments::Linear`) is blind to the train's own travel; with the columns of
+    /// three bodies refreshed as the front passed, the rows at the edges of each refresh kept
+    /// entries from before, summed to 10-36 s⁻² in the run-in's wake on the 300-car stop, and
+    /// modelled the 0.2 m a substep travels as 2-7 m/s² of acceleration, so every segment
+    /// there failed its check and was evaluated at every stage (README "Where the cost went",
+    /// session 23).
     fn ensure_near(&mut self, sys: &System, m: usize) {
         if !self.near.contains_key(&m) {
-            let mut members: Vec<usize> = std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
-            members.sort_unstable();
-            let columns: Vec<usize> = members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
             let mut row_members: Vec<usize> =
-                columns.iter().flat_map(|&j| &self.pattern[j]).map(|&r| self.member_of[r]).collect();
+                std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
             row_members.sort_unstable();
-            row_members.dedup();
+            let mut column_members: Vec<usize> = row_members
+                .iter()
+                .flat_map(|&k| std::iter::once(k).chain(self.member_neighbours[k].iter().copied()))
+                .collect();
+            column_members.sort_unstable();
+            column_members.dedup();
+            let columns: Vec<usize> =
+                column_members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
             let rows = sys.window(&row_members.iter().map(|&k| self.member_bodies[k]).collect::<Vec<_>>());
             // The small window's unknowns are its bodies' states: in window indices, sorted alike.
-            let row_index: Vec<usize> =
+            let mut sorted: Vec<usize> =
                 row_members.iter().flat_map(|&k| self.member_unknowns[k].iter().copied()).collect();
-            let mut sorted = row_index.clone();
             sorted.sort_unstable();
-            let local_pattern: Vec<Vec<usize>> = columns.iter().map(|&j| self.pattern[j].clone()).collect();
-            let row_in_rows = local_pattern
+            let row_in_rows: Vec<Vec<Option<usize>>> = columns
                 .iter()
-                .map(|rows| rows.iter().map(|r| sorted.binary_search(r).expect("a reached row")).collect())
+                .map(|&j| self.pattern[j].iter().map(|r| sorted.binary_search(r).ok()).collect())
                 .collect();
-            let colours = crate::compiler::colour_columns(&local_pattern, self.pattern.len(), |_| true)
+            // Columns that share none of the refreshed rows share a colour.
+            let local_pattern: Vec<Vec<usize>> =
+                row_in_rows.iter().map(|rows| rows.iter().flatten().copied().collect()).collect();
+            let colours = crate::compiler::colour_columns(&local_pattern, sorted.len(), |_| true)
                 .into_iter()
                 .map(|c| c.into_iter().map(|k| columns[k]).collect())
                 .collect();
@@ -990,8 +1006,8 @@ impl Substepper<'_> {
             }
             let rate = dn / prev;
             // Slow contraction: a gear's kink between the Jacobian's point and the iterate. The
-            // columns of the body moving most and its neighbours are refreshed there, by a few
-            // evaluations of their rows alone, and the iteration starts again (up to
+            // rows of the body moving most and its neighbours are refreshed there, by a few
+            // evaluations of those rows alone, and the iteration starts again (up to
             // `NEAR_REFRESHES` times: the front may cross kinks at more than one coupler).
             if it > 0 && rate > newton.refresh_above_rate && refreshed < NEAR_REFRESHES {
                 refreshed += 1;
@@ -1024,8 +1040,8 @@ impl Substepper<'_> {
         Ok(None)
     }
 
-    /// Recomputes the Jacobian columns of window member `member` and its neighbours at the
-    /// window's values `u`, evaluating only the small window of the rows they reach: a few
+    /// Recomputes the Jacobian rows of window member `member` and its neighbours at the window's
+    /// values `u` (`Block::ensure_near`), evaluating only the small window of those rows: a few
     /// bodies' components, not the window's. Its rows at `u` are evaluated too (the window's last
     /// rows may hold the linear model's, `segments::Linear`, which differences must not see).
     fn refresh_near(&mut self, t: f64, u: &[f64], block: &mut Block, member: usize) -> Result<(), StepFailure> {
@@ -1039,7 +1055,7 @@ impl Substepper<'_> {
         self.set_point(t, u);
         self.evaluations += 1;
         sys.window_residual(self.ws, t, &self.x, self.d, rows, &mut f).map_err(StepFailure::Eval)?;
-        let mut new_values: Vec<(usize, Vec<f64>)> = Vec::new();
+        let mut new_values: Vec<(usize, Vec<Option<f64>>)> = Vec::new();
         for colour in colours {
             let mut deltas = Vec::with_capacity(colour.len());
             for &j in colour {
@@ -1052,13 +1068,17 @@ impl Substepper<'_> {
             sys.window_residual(self.ws, t, &self.x, self.d, rows, &mut fp).map_err(StepFailure::Eval)?;
             for (&j, delta) in colour.iter().zip(deltas) {
                 let c = columns.iter().position(|&k| k == j).expect("a near column");
-                let values = row_in_rows[c].iter().map(|&k| (fp[k] - f[k]) / delta).collect();
+                let values = row_in_rows[c].iter().map(|k| k.map(|k| (fp[k] - f[k]) / delta)).collect();
                 new_values.push((j, values));
                 self.x[self.unknowns[j]] = u[j];
             }
         }
         for (j, values) in new_values {
-            block.values[j] = values;
+            for (entry, value) in block.values[j].iter_mut().zip(values) {
+                if let Some(v) = value {
+                    *entry = v;
+                }
+            }
         }
         block.generation += 1;
         Ok(())
@@ -1182,7 +1202,49 @@ fn lagrange(at: [f64; 3], tau: f64) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests {
-    use super::lagrange;
+    use super::{lagrange, Multirate, Settings};
+    use std::collections::BTreeSet;
+
+    /// A refresh near a body recomputes whole rows: every row it gives an entry to gets all of
+    /// its entries from the same point (`Block::ensure_near`), and the columns that share a colour
+    /// share none of those rows. With whole columns instead, the rows at the refresh's edges
+    /// mixed two points.
+    #[test]
+    fn a_refresh_near_a_body_recomputes_whole_rows() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/train_25_ecp.yaml");
+        let (_, sys) = crate::load_system(&path).expect("the 25-car train");
+        let mut mr = Multirate::new(&sys, Settings::default()).expect("bodies");
+        mr.use_all_bodies(&sys);
+        let block = &mut mr.active.as_mut().expect("the window of every body").block;
+        let n_members = block.member_unknowns.len();
+        for m in [0, 1, n_members / 2, n_members - 1] {
+            block.ensure_near(&sys, m);
+            let near = &block.near[&m];
+            let mut updated = BTreeSet::new();
+            for (c, &j) in near.columns.iter().enumerate() {
+                for (e, k) in near.row_in_rows[c].iter().enumerate() {
+                    if k.is_some() {
+                        updated.insert((block.pattern[j][e], j));
+                    }
+                }
+            }
+            let rows: BTreeSet<usize> = updated.iter().map(|&(r, _)| r).collect();
+            assert!(block.member_unknowns[m].iter().all(|k| rows.contains(k)), "member {m}'s own rows");
+            for (j, column) in block.pattern.iter().enumerate() {
+                for r in column.iter().filter(|r| rows.contains(r)) {
+                    assert!(updated.contains(&(*r, j)), "member {m}: row {r} refreshed without its column {j}");
+                }
+            }
+            for colour in &near.colours {
+                let mut seen = BTreeSet::new();
+                for &j in colour {
+                    for r in block.pattern[j].iter().filter(|r| rows.contains(r)) {
+                        assert!(seen.insert(*r), "member {m}: two columns of a colour share row {r}");
+                    }
+                }
+            }
+        }
+    }
 
     /// The predictor's weights reproduce a quadratic exactly, inside and beyond their times.
     #[test]

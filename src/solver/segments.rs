@@ -61,6 +61,9 @@ pub const LAZY_DEFECT: f64 = 0.1;
 /// A segment's period grows at most this much at a check.
 pub const PERIOD_GROWTH: f64 = 4.0;
 
+/// In a term of the linear model (`RowCache::terms`): the column is not a body's position.
+const NOT_POSITION: u32 = u32::MAX;
+
 /// The window's Jacobian block and tolerance weights, for the rows' linear model.
 pub struct Linear<'a> {
     /// Per window column, its rows (window indices) with an entry, and the entries.
@@ -91,6 +94,10 @@ pub struct Segments {
     columns: Vec<Vec<usize>>,
     /// The discrete states the window's rows depend on (indices into d).
     discrete: Vec<usize>,
+    /// Per window unknown, whether it is a body's position; per member, its position's window
+    /// index (`RowCache::model`: the train's travel).
+    is_position: Vec<bool>,
+    member_position: Vec<Option<usize>>,
 }
 
 impl Segments {
@@ -131,7 +138,20 @@ impl Segments {
             read_by[m].iter().for_each(|&s| seg_columns[s].push(k));
         }
         let discrete = window.discrete_states().to_vec();
-        Some(Segments { windows, rows, member_of, read_by, columns: seg_columns, discrete })
+        let member_position: Vec<Option<usize>> =
+            bodies.iter().map(|&b| sys.position_unknown(b).and_then(|i| unknowns.binary_search(&i).ok())).collect();
+        let mut is_position = vec![false; unknowns.len()];
+        member_position.iter().flatten().for_each(|&k| is_position[k] = true);
+        Some(Segments {
+            windows,
+            rows,
+            member_of,
+            read_by,
+            columns: seg_columns,
+            discrete,
+            is_position,
+            member_position,
+        })
     }
 
     /// The number of segments.
@@ -198,10 +218,12 @@ pub struct RowCache {
     /// Per segment, its reads (indices into `Linear::reads`).
     segment_reads: Vec<Vec<usize>>,
     /// Per segment, the linear model's terms: (its row's position, the column's position among
-    /// its columns, the column, the entry's index in the column), and the same for its reads
-    /// (u32: the model runs over every quiet segment at each new time, through memory).
-    terms: Vec<Vec<[u32; 4]>>,
-    read_terms: Vec<Vec<[u32; 4]>>,
+    /// its columns, the column, the entry's index in the column, and for a position column the
+    /// position among its columns of the row's own body's position, else `NOT_POSITION`), and
+    /// the same for its reads (u32: the model runs over every quiet segment at each new time,
+    /// through memory).
+    terms: Vec<Vec<[u32; 5]>>,
+    read_terms: Vec<Vec<[u32; 5]>>,
     /// Per segment, the Jacobian's entries of its terms and read terms, in their order, as of
     /// the `Linear::generation` stored beside them.
     term_values: Vec<Vec<f64>>,
@@ -342,21 +364,27 @@ impl RowCache {
         for (k, segs) in self.read_segments.iter().enumerate() {
             segs.iter().for_each(|&s| self.segment_reads[s].push(k));
         }
-        let terms_of = |s: usize, columns: &[usize], pattern: &[Vec<usize>]| -> Vec<[u32; 4]> {
+        let index = |i: usize| u32::try_from(i).expect("a window index");
+        // Window columns: a body's position is measured from the position of the row's own body.
+        let terms_of = |s: usize, columns: &[usize], pattern: &[Vec<usize>], window_columns: bool| {
             let rows = &segments.rows[s];
             let mut terms = Vec::new();
             for (c, &j) in columns.iter().enumerate() {
                 for (e, r) in pattern[j].iter().enumerate() {
                     if let Some(p) = rows.iter().position(|q| q == r) {
-                        terms.push([p, c, j, e].map(|i| u32::try_from(i).expect("a window index")));
+                        let own = (window_columns && segments.is_position[j])
+                            .then(|| segments.member_position[segments.member_of[*r]])
+                            .flatten()
+                            .and_then(|k| columns.iter().position(|&q| q == k));
+                        terms.push([index(p), index(c), index(j), index(e), own.map_or(NOT_POSITION, index)]);
                     }
                 }
             }
             terms
         };
-        self.terms = (0..segments.len()).map(|s| terms_of(s, &segments.columns[s], linear.pattern)).collect();
+        self.terms = (0..segments.len()).map(|s| terms_of(s, &segments.columns[s], linear.pattern, true)).collect();
         self.read_terms =
-            (0..segments.len()).map(|s| terms_of(s, &self.segment_reads[s], linear.read_pattern)).collect();
+            (0..segments.len()).map(|s| terms_of(s, &self.segment_reads[s], linear.read_pattern, false)).collect();
         self.term_values = vec![Vec::new(); segments.len()];
         self.read_term_values = vec![Vec::new(); segments.len()];
         self.term_generation = vec![None; segments.len()];
@@ -367,7 +395,7 @@ impl RowCache {
         if self.term_generation[s] == Some(linear.generation) {
             return;
         }
-        let entry = |values: &[Vec<f64>], t: &[u32; 4]| values[t[2] as usize][t[3] as usize];
+        let entry = |values: &[Vec<f64>], t: &[u32; 5]| values[t[2] as usize][t[3] as usize];
         self.term_values[s].clear();
         self.term_values[s].extend(self.terms[s].iter().map(|t| entry(linear.values, t)));
         self.read_term_values[s].clear();
@@ -377,6 +405,15 @@ impl RowCache {
 
     /// Segment `s`'s rows by the linear model from its anchor, at window unknowns u and point x,
     /// into `out` (its rows, in `Segments::rows` order).
+    ///
+    /// The positions' moves are taken from the move of the row's own body: a body's rows read the
+    /// train's positions through the couplers' extensions (and on a route through the grade and
+    /// curvature under it, which change over tens of metres), so the train's travel since the
+    /// anchor, metres at a few m/s, changes them by nothing. Multiplied by the travel, the
+    /// position entries' sum over a row, which is zero but for the differences' error (about
+    /// 1e-5 s⁻² between quiet bodies, more where a difference crossed a gear's kink), was the
+    /// model's largest defect. What the grade's change along the travel would add is left to the
+    /// check (`anchor`).
     fn model(&mut self, segments: &Segments, linear: &Linear, s: usize, u: &[f64], x: &[f64], out: &mut Vec<f64>) {
         self.ensure_term_values(linear, s);
         let a = self.anchors[s].as_ref().expect("an anchor");
@@ -386,8 +423,9 @@ impl RowCache {
         self.read_moves.extend(self.segment_reads[s].iter().zip(&a.r).map(|(&k, &ar)| x[linear.reads[k]] - ar));
         out.clear();
         out.extend_from_slice(&a.f);
-        for (&[p, c, ..], &v) in self.terms[s].iter().zip(&self.term_values[s]) {
-            out[p as usize] += v * self.moves[c as usize];
+        for (&[p, c, _, _, own], &v) in self.terms[s].iter().zip(&self.term_values[s]) {
+            let travel = if own == NOT_POSITION { 0.0 } else { self.moves[own as usize] };
+            out[p as usize] += v * (self.moves[c as usize] - travel);
         }
         for (&[p, c, ..], &v) in self.read_terms[s].iter().zip(&self.read_term_values[s]) {
             out[p as usize] += v * self.read_moves[c as usize];
@@ -582,5 +620,72 @@ pub fn freeze_converged(segments: &Segments, dx: &mut [f64], weights: &[f64], sc
         if scratch[segments.member_of[k]] {
             *v = 0.0;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{At, Linear, RowCache, Segments};
+
+    /// The rows' linear model does not see the train's travel: moving every body's position by
+    /// the same distance leaves every segment's modelled rows at its anchor's, even with position
+    /// entries that do not sum to zero over a row (as differences across a gear's kink give);
+    /// moving the velocities is modelled as the entries say.
+    #[test]
+    fn the_linear_model_is_blind_to_the_trains_travel() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/train_25_ecp.yaml");
+        let (_, sys) = crate::load_system(&path).expect("the 25-car train");
+        let window = sys.window(&sys.bodies());
+        let segments = Segments::new(&sys, &window).expect("segments");
+        let unknowns = window.unknowns();
+        let columns = sys.patterns().dae_columns();
+        let pattern: Vec<Vec<usize>> = unknowns
+            .iter()
+            .map(|&j| columns[j].iter().filter_map(|r| unknowns.binary_search(r).ok()).collect())
+            .collect();
+        // Entries that follow no law, so that no row's entries sum to zero.
+        let values: Vec<Vec<f64>> = pattern
+            .iter()
+            .enumerate()
+            .map(|(j, rows)| rows.iter().map(|&r| 1.0 + ((3 * j + 7 * r) % 5) as f64).collect())
+            .collect();
+        let weights = vec![1.0; unknowns.len()];
+        let linear = Linear {
+            pattern: &pattern,
+            values: &values,
+            reads: &[],
+            read_pattern: &[],
+            read_values: &[],
+            weights: &weights,
+            generation: 0,
+        };
+        let x = vec![0.0; sys.n_unknowns()];
+        let d = sys.discrete().initial().to_vec();
+        let u0: Vec<f64> = (0..unknowns.len()).map(|k| 100.0 - 3.0 * k as f64).collect();
+        let f0: Vec<f64> = (0..unknowns.len()).map(|k| (k as f64).sin()).collect();
+        let mut cache = RowCache::new();
+        cache.store(&segments, Some(&linear), At { t: 0.0, u: &u0, x: &x, d: &d }, &f0);
+
+        let moved =
+            |shift: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..unknowns.len()).map(|k| u0[k] + shift(k)).collect() };
+        let travelled = moved(&|k| if segments.is_position[k] { 12.5 } else { 0.0 });
+        let slowed = moved(&|k| if segments.is_position[k] { 0.0 } else { -0.25 });
+        let mut out = Vec::new();
+        for s in 0..segments.len() {
+            cache.model(&segments, &linear, s, &travelled, &x, &mut out);
+            for (p, &r) in segments.rows[s].iter().enumerate() {
+                assert!((out[p] - f0[r]).abs() < 1e-9, "segment {s}, row {r}: {} against {}", out[p], f0[r]);
+            }
+            cache.model(&segments, &linear, s, &slowed, &x, &mut out);
+            for (p, &r) in segments.rows[s].iter().enumerate() {
+                let expected: f64 = f0[r]
+                    + (0..unknowns.len())
+                        .filter(|&j| !segments.is_position[j])
+                        .filter_map(|j| pattern[j].iter().position(|&q| q == r).map(|e| values[j][e] * -0.25))
+                        .sum::<f64>();
+                assert!((out[p] - expected).abs() < 1e-9, "segment {s}, row {r}: {} against {expected}", out[p]);
+            }
+        }
+        assert!(segments.is_position.iter().filter(|&&p| p).count() == sys.bodies().len());
     }
 }

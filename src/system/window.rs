@@ -58,6 +58,13 @@ impl System {
         (0..comps.len()).filter(|&c| comps.declaration(c).states.iter().any(|s| s.unit == "m/s")).collect()
     }
 
+    /// The DAE unknown of body `c`'s position along the track (its first state in metres), if it
+    /// has one.
+    pub fn position_unknown(&self, c: usize) -> Option<usize> {
+        let k = self.components.declaration(c).states.iter().position(|s| s.unit == "m")?;
+        Some(self.components.layout(c).state_offset + k)
+    }
+
     /// The DAE unknowns of component `c`'s states.
     pub fn state_unknowns(&self, c: usize) -> std::ops::Range<usize> {
         let first = self.components.layout(c).state_offset;
