@@ -183,8 +183,9 @@ struct Block {
     member_of: Vec<usize>,
     member_unknowns: Vec<Vec<usize>>,
     member_neighbours: Vec<Vec<usize>>,
-    /// Per member, when used: the rows of it and its neighbours, the columns they read and the
-    /// small window that evaluates those rows (`Block::ensure_near`, `Substepper::refresh_near`).
+    /// Per member, when used: the rows of it, its neighbours and theirs, the columns they read
+    /// and the small window that evaluates those rows (`Block::ensure_near`,
+    /// `Substepper::refresh_near`).
     near: std::collections::HashMap<usize, Near>,
     /// A long window's segments (`segments.rs`); `None` for a short one.
     segments: Option<Segments>,
@@ -298,8 +299,10 @@ impl Block {
         }
     }
 
-    /// The rows of member `m` and its neighbours, and every column those rows read (their
-    /// members' neighbours' too), with the small window that evaluates those rows.
+    /// The rows of member `m`, its neighbours and theirs, and every column those rows read,
+    /// with the small window that evaluates those rows. (The rows of `m` and its neighbours
+    /// alone: on the 300-car stop 31 window Jacobians and 26.76 G instructions against 31 and
+    /// 26.32 G; 75 cars 15 and 5.90 G against 9 and 5.83 G.)
     ///
     /// Whole rows, not whole columns: a row whose entries came from two points is not the
     /// linearisation of anything. A body's rows read the positions of its neighbours only through
@@ -312,9 +315,10 @@ impl Block {
     /// session 23).
     fn ensure_near(&mut self, sys: &System, m: usize) {
         if !self.near.contains_key(&m) {
-            let mut row_members: Vec<usize> =
-                std::iter::once(m).chain(self.member_neighbours[m].iter().copied()).collect();
+            let within_one = |k: usize| std::iter::once(k).chain(self.member_neighbours[k].iter().copied());
+            let mut row_members: Vec<usize> = within_one(m).flat_map(within_one).collect();
             row_members.sort_unstable();
+            row_members.dedup();
             let mut column_members: Vec<usize> = row_members
                 .iter()
                 .flat_map(|&k| std::iter::once(k).chain(self.member_neighbours[k].iter().copied()))
@@ -1006,7 +1010,7 @@ impl Substepper<'_> {
             }
             let rate = dn / prev;
             // Slow contraction: a gear's kink between the Jacobian's point and the iterate. The
-            // rows of the body moving most and its neighbours are refreshed there, by a few
+            // rows of the body moving most and of two bodies on each side are refreshed there, by a few
             // evaluations of those rows alone, and the iteration starts again (up to
             // `NEAR_REFRESHES` times: the front may cross kinks at more than one coupler).
             if it > 0 && rate > newton.refresh_above_rate && refreshed < NEAR_REFRESHES {
@@ -1040,8 +1044,8 @@ impl Substepper<'_> {
         Ok(None)
     }
 
-    /// Recomputes the Jacobian rows of window member `member` and its neighbours at the window's
-    /// values `u` (`Block::ensure_near`), evaluating only the small window of those rows: a few
+    /// Recomputes the Jacobian rows of window member `member`, its neighbours and theirs at the
+    /// window's values `u` (`Block::ensure_near`), evaluating only the small window of those rows: a few
     /// bodies' components, not the window's. Its rows at `u` are evaluated too (the window's last
     /// rows may hold the linear model's, `segments::Linear`, which differences must not see).
     fn refresh_near(&mut self, t: f64, u: &[f64], block: &mut Block, member: usize) -> Result<(), StepFailure> {
