@@ -40,11 +40,11 @@ count() {
             --toggle-collect='consist::solver::simulate_into*' \
             "$bin" --bench --profile-time 1 "$name" >/dev/null 2>"$dir/log")
         local total calls
-        total=$(cat "$dir"/cg.out.* | sed -n 's/^totals: //p' | awk '{s += $1} END {print s + 0}')
+        total=$(cat "$dir"/cg.out.* | sed -n 's/^totals: //p' | awk '{s += $1} END {printf "%.0f\n", s}')
         # How many times simulate was called (criterion's profile mode: once, each call taking
         # longer than the second asked for under callgrind).
         calls=$(for f in "$dir"/cg.out.*; do callgrind_annotate --inclusive=yes --tree=caller "$f" 2>/dev/null; done |
-            sed -n 's/.*consist::solver::simulate (\([0-9]*\)x).*/\1/p' | awk '{s += $1} END {print s + 0}')
+            sed -n 's/.*consist::solver::simulate (\([0-9]*\)x).*/\1/p' | awk '{s += $1} END {printf "%.0f\n", s}')
         echo "$bin $name $total $calls"
     done
 }
@@ -60,7 +60,7 @@ import sys, collections
 rows = collections.defaultdict(dict)
 for line in sys.stdin:
     b, name, total, calls = line.split()
-    rows[b][name] = int(total) / max(int(calls), 1)
+    rows[b][name] = float(total) / max(float(calls), 1.0)
 for b, r in rows.items():
     a, c = r["train_75_ecp_stop_150s"], r["train_300_ecp_stop_150s"]
     print(f"`{b}`: 75 cars {a / 1e9:.3f} G instructions, 300 cars {c / 1e9:.3f} G; 300 / 75 = {c / a:.3f} (target 4.5 in wall time)")
