@@ -203,7 +203,7 @@ struct Block {
     last_substep: Option<Substep>,
 }
 
-/// A few bodies' Jacobian columns and the window of the rows they reach.
+/// A few bodies' Jacobian rows, the columns they read, and the window that evaluates them.
 struct Near {
     /// Window indices of the columns, coloured; per column, per row of its pattern, the row's
     /// index in `rows` when it is one of the refreshed rows (else the entry is kept).
@@ -319,10 +319,7 @@ impl Block {
             let mut row_members: Vec<usize> = within_one(m).flat_map(within_one).collect();
             row_members.sort_unstable();
             row_members.dedup();
-            let mut column_members: Vec<usize> = row_members
-                .iter()
-                .flat_map(|&k| std::iter::once(k).chain(self.member_neighbours[k].iter().copied()))
-                .collect();
+            let mut column_members: Vec<usize> = row_members.iter().flat_map(|&k| within_one(k)).collect();
             column_members.sort_unstable();
             column_members.dedup();
             let columns: Vec<usize> =
@@ -1010,8 +1007,8 @@ impl Substepper<'_> {
             }
             let rate = dn / prev;
             // Slow contraction: a gear's kink between the Jacobian's point and the iterate. The
-            // rows of the body moving most and of two bodies on each side are refreshed there, by a few
-            // evaluations of those rows alone, and the iteration starts again (up to
+            // rows of the body moving most and of two bodies on each side are refreshed there,
+            // by a few evaluations of those rows alone, and the iteration starts again (up to
             // `NEAR_REFRESHES` times: the front may cross kinks at more than one coupler).
             if it > 0 && rate > newton.refresh_above_rate && refreshed < NEAR_REFRESHES {
                 refreshed += 1;
@@ -1045,8 +1042,8 @@ impl Substepper<'_> {
     }
 
     /// Recomputes the Jacobian rows of window member `member`, its neighbours and theirs at the
-    /// window's values `u` (`Block::ensure_near`), evaluating only the small window of those rows: a few
-    /// bodies' components, not the window's. Its rows at `u` are evaluated too (the window's last
+    /// window's values `u` (`Block::ensure_near`), evaluating only the small window of those
+    /// rows: a few bodies' components, not the window's. Its rows at `u` are evaluated too (the window's last
     /// rows may hold the linear model's, `segments::Linear`, which differences must not see).
     fn refresh_near(&mut self, t: f64, u: &[f64], block: &mut Block, member: usize) -> Result<(), StepFailure> {
         let sys = self.sys;
