@@ -44,7 +44,7 @@ count() {
         # How many times simulate was called (criterion's profile mode: once, each call taking
         # longer than the second asked for under callgrind).
         calls=$(for f in "$dir"/cg.out.*; do callgrind_annotate --inclusive=yes --tree=caller "$f" 2>/dev/null; done |
-            sed -n 's/.*consist::solver::simulate (\([0-9]*\)x).*/\1/p' | awk '{s += $1} END {printf "%.0f\n", s}')
+            sed -n 's/.*< .*consist::solver::simulate (\([0-9]*\)x).*/\1/p' | awk '{s += $1} END {printf "%.0f\n", s}')
         echo "$bin $name $total $calls"
     done
 }
