@@ -11,6 +11,11 @@
 //! pivot sequence (`static_lu`, what nearly every factorisation is), one solve, and for comparison
 //! a factorisation that searches for its pivots (faer's LU with partial pivoting, on the COLAMD
 //! order computed once), which every factorisation was before.
+//!
+//! Group `bodies_newton_matrix`: the substeps' Newton matrix of the window of every body
+//! (`solver/banded.rs`, kl 3 and ku 2) on the 75- and 300-car trains at their initial state: a
+//! factorisation and a solve, which the substeps do once per new step size and once per Newton
+//! iteration.
 //! Run: `cargo bench --bench evaluation`.
 use consist::solver::linear::NewtonMatrix;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -81,5 +86,39 @@ fn newton_matrix(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evaluation, newton_matrix);
+fn bodies_newton_matrix(c: &mut Criterion) {
+    use consist::solver::banded::BandedLu;
+    let mut g = c.benchmark_group("bodies_newton_matrix");
+    for cars in [75, 300] {
+        let (sys, mut ws, x, d) = initial_train(cars);
+        let bodies = sys.window(&sys.bodies());
+        let Ok(jac) = consist::solver::multirate::window_jacobian(&sys, &mut ws, 0.0, &x, &d, &bodies) else {
+            panic!("the bodies' Jacobian of the {cars}-car train")
+        };
+        let m = jac.nrows();
+        let columns: Vec<Vec<usize>> = (0..m).map(|j| (0..m).filter(|&i| jac[(i, j)] != 0.0).collect()).collect();
+        let (kl, ku) = BandedLu::bandwidths(&columns);
+        let values: Vec<Vec<f64>> =
+            columns.iter().enumerate().map(|(j, rows)| rows.iter().map(|&i| jac[(i, j)]).collect()).collect();
+        // W = I - c J at a substep's c = (γ/2) h, h = 10 ms.
+        let mut w = BandedLu::new(m, kl, ku);
+        g.bench_function(format!("train_{cars}_ecp_factorisation"), |b| {
+            b.iter(|| {
+                w.set_identity_minus(0.29 * 1e-2, &columns, &values);
+                assert!(w.factor())
+            })
+        });
+        let rhs: Vec<f64> = (0..m).map(|i| (i as f64).sin()).collect();
+        let mut v = rhs.clone();
+        g.bench_function(format!("train_{cars}_ecp_solve"), |b| {
+            b.iter(|| {
+                v.copy_from_slice(&rhs);
+                w.solve(&mut v)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluation, newton_matrix, bodies_newton_matrix);
 criterion_main!(benches);

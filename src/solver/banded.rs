@@ -191,37 +191,39 @@ impl BandedLu {
 mod tests {
     use super::*;
 
-    /// A banded matrix that needs pivoting (zero leading diagonal entries) against nalgebra's
-    /// dense LU on the same matrix: the solutions agree to rounding.
+    /// Banded matrices that need pivoting (zero leading diagonal entries) against nalgebra's
+    /// dense LU on the same matrix: the solutions agree to rounding. The bandwidths include a car
+    /// body's window's (kl 3, ku 2).
     #[test]
     fn solves_as_the_dense_lu_does() {
-        let (m, kl, ku) = (12, 2, 3);
-        let mut band = BandedLu::new(m, kl, ku);
-        let mut dense = nalgebra::DMatrix::<f64>::zeros(m, m);
-        for i in 0..m {
-            for c in i.saturating_sub(kl)..=(i + ku).min(m - 1) {
-                // Deterministic entries; the diagonal is zero on every third row.
-                let v = if i == c && i % 3 == 0 { 0.0 } else { ((i * 7 + c * 3) % 11) as f64 - 4.5 };
-                band.add(i, c, v);
-                dense[(i, c)] = v;
+        for (m, kl, ku) in [(12, 2, 3), (40, 3, 2), (9, 1, 1), (30, 5, 1), (25, 2, 6), (3, 4, 4)] {
+            let mut band = BandedLu::new(m, kl, ku);
+            let mut dense = nalgebra::DMatrix::<f64>::zeros(m, m);
+            for i in 0..m {
+                for c in i.saturating_sub(kl)..=(i + ku).min(m - 1) {
+                    // Deterministic entries; the diagonal is zero on every third row.
+                    let v = if i == c && i % 3 == 0 { 0.0 } else { ((i * 7 + c * 3) % 11) as f64 - 4.5 };
+                    band.add(i, c, v);
+                    dense[(i, c)] = v;
+                }
             }
+            let b: Vec<f64> = (0..m).map(|i| (i as f64).sin()).collect();
+            assert!(band.factor(), "({m}, {kl}, {ku})");
+            let mut x = b.clone();
+            band.solve(&mut x);
+            let reference = dense.clone().lu().solve(&nalgebra::DVector::from_vec(b.clone())).unwrap();
+            for i in 0..m {
+                assert!(
+                    (x[i] - reference[i]).abs() <= 1e-10 * (1.0 + reference[i].abs()),
+                    "({m}, {kl}, {ku}): x[{i}] {} vs {}",
+                    x[i],
+                    reference[i]
+                );
+            }
+            // And the residual itself.
+            let r = &dense * nalgebra::DVector::from_vec(x) - nalgebra::DVector::from_vec(b);
+            assert!(r.amax() < 1e-10, "({m}, {kl}, {ku}): residual {}", r.amax());
         }
-        let b: Vec<f64> = (0..m).map(|i| (i as f64).sin()).collect();
-        assert!(band.factor());
-        let mut x = b.clone();
-        band.solve(&mut x);
-        let reference = dense.clone().lu().solve(&nalgebra::DVector::from_vec(b.clone())).unwrap();
-        for i in 0..m {
-            assert!(
-                (x[i] - reference[i]).abs() <= 1e-10 * (1.0 + reference[i].abs()),
-                "x[{i}] {} vs {}",
-                x[i],
-                reference[i]
-            );
-        }
-        // And the residual itself.
-        let r = &dense * nalgebra::DVector::from_vec(x) - nalgebra::DVector::from_vec(b);
-        assert!(r.amax() < 1e-10, "residual {}", r.amax());
     }
 
     #[test]
