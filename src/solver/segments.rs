@@ -61,9 +61,6 @@ pub const LAZY_DEFECT: f64 = 0.1;
 /// A segment's period grows at most this much at a check.
 pub const PERIOD_GROWTH: f64 = 4.0;
 
-/// In a term of the linear model (`RowCache::terms`): the column is not a body's position.
-const NOT_POSITION: u32 = u32::MAX;
-
 /// The window's Jacobian block and tolerance weights, for the rows' linear model.
 pub struct Linear<'a> {
     /// Per window column, its rows (window indices) with an entry, and the entries.
@@ -219,7 +216,8 @@ pub struct RowCache {
     segment_reads: Vec<Vec<usize>>,
     /// Per segment, the linear model's terms: (its row's position, the column's position among
     /// its columns, the column, the entry's index in the column, and for a position column the
-    /// position among its columns of the row's own body's position, else `NOT_POSITION`), and
+    /// position among its columns of the row's own body's position, else the number of its
+    /// columns: `RowCache::model` keeps a zero move there, so that no term branches), and
     /// the same for its reads (u32: the model runs over every quiet segment at each new time,
     /// through memory).
     terms: Vec<Vec<[u32; 5]>>,
@@ -376,7 +374,7 @@ impl RowCache {
                             .then(|| segments.member_position[segments.member_of[*r]])
                             .flatten()
                             .and_then(|k| columns.iter().position(|&q| q == k));
-                        terms.push([index(p), index(c), index(j), index(e), own.map_or(NOT_POSITION, index)]);
+                        terms.push([index(p), index(c), index(j), index(e), index(own.unwrap_or(columns.len()))]);
                     }
                 }
             }
@@ -419,13 +417,14 @@ impl RowCache {
         let a = self.anchors[s].as_ref().expect("an anchor");
         self.moves.clear();
         self.moves.extend(segments.columns[s].iter().zip(&a.u).map(|(&j, &au)| u[j] - au));
+        // The move of a term whose column is not a position (its own body's position is none).
+        self.moves.push(0.0);
         self.read_moves.clear();
         self.read_moves.extend(self.segment_reads[s].iter().zip(&a.r).map(|(&k, &ar)| x[linear.reads[k]] - ar));
         out.clear();
         out.extend_from_slice(&a.f);
         for (&[p, c, _, _, own], &v) in self.terms[s].iter().zip(&self.term_values[s]) {
-            let travel = if own == NOT_POSITION { 0.0 } else { self.moves[own as usize] };
-            out[p as usize] += v * (self.moves[c as usize] - travel);
+            out[p as usize] += v * (self.moves[c as usize] - self.moves[own as usize]);
         }
         for (&[p, c, ..], &v) in self.read_terms[s].iter().zip(&self.read_term_values[s]) {
             out[p as usize] += v * self.read_moves[c as usize];
