@@ -689,6 +689,7 @@ impl Multirate {
             ws,
             d: start.d,
             x: start.x0.to_vec(),
+            reads_at: f64::NAN,
             t0: start.t,
             h_step,
             reads: &a.reads,
@@ -850,6 +851,7 @@ pub fn window_jacobian(
         ws,
         d,
         x: x.to_vec(),
+        reads_at: f64::NAN,
         t0: t,
         h_step: 1.0,
         reads: &[],
@@ -891,6 +893,9 @@ struct Substepper<'a> {
     ws: &'a mut Workspace,
     d: &'a [f64],
     x: Vec<f64>,
+    /// The time `x`'s reads were last interpolated at (NaN when they hold something else): a
+    /// stage's Newton iterations evaluate at one time, and the reads are the same there.
+    reads_at: f64,
     t0: f64,
     h_step: f64,
     reads: &'a [usize],
@@ -1087,9 +1092,12 @@ impl Substepper<'_> {
 
     /// Sets the point the window's rows are evaluated at: the reads at time t, the window at u.
     fn set_point(&mut self, t: f64, u: &[f64]) {
-        let [l0, lg, l1] = dense_weights((t - self.t0) / self.h_step);
-        for (&i, &[a, b, c]) in self.reads.iter().zip(self.rate) {
-            self.x[i] = l0 * a + lg * b + l1 * c;
+        if t.to_bits() != self.reads_at.to_bits() {
+            let [l0, lg, l1] = dense_weights((t - self.t0) / self.h_step);
+            for (&i, &[a, b, c]) in self.reads.iter().zip(self.rate) {
+                self.x[i] = l0 * a + lg * b + l1 * c;
+            }
+            self.reads_at = t;
         }
         for (&i, &v) in self.unknowns.iter().zip(u) {
             self.x[i] = v;
@@ -1139,6 +1147,7 @@ impl Substepper<'_> {
         for colour in &block.read_colours {
             self.set_point(t, u);
             let mut deltas = Vec::with_capacity(colour.len());
+            self.reads_at = f64::NAN;
             for &k in colour {
                 let i = block.reads[k];
                 let delta = (self.x[i].abs() * 1e-7).max(self.sys.unknown_scale(i) * 1e-7);

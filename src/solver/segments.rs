@@ -610,13 +610,11 @@ impl RowCache {
 pub fn freeze_converged(segments: &Segments, dx: &mut [f64], weights: &[f64], scratch: &mut Vec<bool>) {
     scratch.clear();
     scratch.resize(segments.read_by.len(), true);
-    for (k, (&v, &w)) in dx.iter().zip(weights).enumerate() {
-        if (v * w).abs() >= FROZEN_INCREMENT || !v.is_finite() {
-            scratch[segments.member_of[k]] = false;
-        }
+    for ((&v, &w), &m) in dx.iter().zip(weights).zip(&segments.member_of) {
+        scratch[m] &= (v * w).abs() < FROZEN_INCREMENT && v.is_finite();
     }
-    for (k, v) in dx.iter_mut().enumerate() {
-        if scratch[segments.member_of[k]] {
+    for (v, &m) in dx.iter_mut().zip(&segments.member_of) {
+        if scratch[m] {
             *v = 0.0;
         }
     }
