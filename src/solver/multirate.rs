@@ -731,45 +731,18 @@ impl Multirate {
             }
             sub.set_weights(&u, start.atol, start.rtol);
             if !block.valid {
-                // (The entries change from here, also when a difference fails half-way.)
-                block.generation += 1;
-                let rows = match sub.jacobian(t, &u, &block.pattern, &block.colours, &mut block.values) {
-                    Ok(rows) => rows,
-                    Err(e) => {
-                        failure = Some(e.into());
-                        break;
-                    }
-                };
-                if let Err(e) = sub.read_jacobian(t, &u, &rows, &mut block) {
+                if let Err(e) = self.refresh_jacobian(&mut sub, t, &u, &mut block) {
                     failure = Some(e.into());
                     break;
                 }
-                self.stats.jacobians += 1;
-                block.generation += 1;
-                block.values_t = t;
-                block.valid = true;
-                block.fresh = true;
-                block.drop_lu();
             }
             if !block.factor(D * h, start.newton.refactor_above) {
                 // Singular: a smaller substep, or a fresh Jacobian first.
                 self.stats.substep_rejections += 1;
-                if block.fresh {
-                    h *= 0.5;
-                } else {
-                    block.valid = false;
-                }
+                shrink_or_refresh(&mut block, &mut h);
                 continue;
             }
-            // The last substep of the step before counts when this step starts where it ended.
-            let carried = last_substep
-                .as_ref()
-                .filter(|p| substeps.is_empty() && (p.t0 + p.h - t).abs() <= 1e-12 * t.abs().max(1.0) && p.u1 == u);
-            let previous = match (&block.segments, substeps.last()) {
-                (Some(_), Some(s)) => Some(s),
-                (Some(_), None) => carried,
-                _ => None,
-            };
+            let previous = previous_substep(&block, &substeps, last_substep.as_ref(), t, &u);
             sub.cache.start_attempt();
             let from = SubstepStart { u0: &u, f0: &fu, previous };
             let attempt = match sub.attempt(t, h, from, &mut block, start.newton) {
@@ -779,44 +752,35 @@ impl Multirate {
                     break;
                 }
             };
-            match attempt {
-                Some(s) => {
-                    let err2 = sub.squared_norm(&s.est);
-                    if err2 > 1.0 {
-                        sub.cache.fail_attempt();
-                        self.stats.substep_rejections += 1;
-                        h *= (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.1, 0.9);
-                        continue;
-                    }
-                    let (u0, edge) = (std::mem::take(&mut u), [Vec::new(), Vec::new(), Vec::new()]);
-                    substeps.push(Substep { t0: t, h, u0, ug: s.ug, u1: s.u1.clone(), edge });
-                    self.stats.substeps += 1;
-                    self.h_sub = h;
-                    block.fresh = false;
-                    t += h;
-                    u = s.u1;
-                    fu = s.f1;
-                    let factor = if err2 == 0.0 { 4.0 } else { (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.2, 4.0) };
-                    if !(1.0..1.5).contains(&factor) {
-                        h *= factor;
-                    }
-                }
-                None => {
-                    sub.cache.fail_attempt();
-                    self.stats.substep_rejections += 1;
-                    if block.fresh {
-                        h *= 0.5;
-                    } else {
-                        block.valid = false;
-                    }
-                }
+            let Some(s) = attempt else {
+                sub.cache.fail_attempt();
+                self.stats.substep_rejections += 1;
+                shrink_or_refresh(&mut block, &mut h);
+                continue;
+            };
+            let err2 = sub.squared_norm(&s.est);
+            if err2 > 1.0 {
+                sub.cache.fail_attempt();
+                self.stats.substep_rejections += 1;
+                h *= (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.1, 0.9);
+                continue;
+            }
+            let (u0, edge) = (std::mem::take(&mut u), [Vec::new(), Vec::new(), Vec::new()]);
+            substeps.push(Substep { t0: t, h, u0, ug: s.ug, u1: s.u1.clone(), edge });
+            self.stats.substeps += 1;
+            self.h_sub = h;
+            block.fresh = false;
+            t += h;
+            u = s.u1;
+            fu = s.f1;
+            // The step size is kept when it would grow by less than 1.5 (its factorisation then
+            // serves again).
+            let factor = if err2 == 0.0 { 4.0 } else { (0.9 * err2.powf(-1.0 / 6.0)).clamp(0.2, 4.0) };
+            if !(1.0..1.5).contains(&factor) {
+                h *= factor;
             }
         }
-        self.stats.window_evaluations += sub.evaluations;
-        self.stats.partial_evaluations += std::mem::take(&mut sub.cache.partial_evaluations);
-        self.stats.segment_evaluations += std::mem::take(&mut sub.cache.segment_evaluations);
-        self.stats.linear_evaluations += std::mem::take(&mut sub.cache.linear_evaluations);
-        self.stats.modelled_segments += std::mem::take(&mut sub.cache.modelled_segments);
+        self.count_evaluations(&mut sub);
         block.cache = std::mem::take(&mut sub.cache);
         a.block = block;
         if let Some(f) = failure {
@@ -833,6 +797,64 @@ impl Multirate {
             });
         }
         Ok(WindowSolution { unknowns, substeps, at_end: u, f_end: fu, edge_unknowns: Vec::new() })
+    }
+
+    /// The window's Jacobian block anew at (t, u), and for a long window its entries in the
+    /// reads outside it; the factorisation is dropped.
+    fn refresh_jacobian(
+        &mut self,
+        sub: &mut Substepper,
+        t: f64,
+        u: &[f64],
+        block: &mut Block,
+    ) -> Result<(), StepFailure> {
+        // (The entries change from here, also when a difference fails half-way.)
+        block.generation += 1;
+        let rows = sub.jacobian(t, u, &block.pattern, &block.colours, &mut block.values)?;
+        sub.read_jacobian(t, u, &rows, block)?;
+        self.stats.jacobians += 1;
+        block.generation += 1;
+        block.values_t = t;
+        block.valid = true;
+        block.fresh = true;
+        block.drop_lu();
+        Ok(())
+    }
+
+    /// Adds the substepper's evaluation counts to the statistics.
+    fn count_evaluations(&mut self, sub: &mut Substepper) {
+        self.stats.window_evaluations += sub.evaluations;
+        self.stats.partial_evaluations += std::mem::take(&mut sub.cache.partial_evaluations);
+        self.stats.segment_evaluations += std::mem::take(&mut sub.cache.segment_evaluations);
+        self.stats.linear_evaluations += std::mem::take(&mut sub.cache.linear_evaluations);
+        self.stats.modelled_segments += std::mem::take(&mut sub.cache.modelled_segments);
+    }
+}
+
+/// After a failed factorisation or Newton iteration: half the substep when the Jacobian is
+/// fresh, else the same substep with a fresh Jacobian.
+fn shrink_or_refresh(block: &mut Block, h: &mut f64) {
+    if block.fresh {
+        *h *= 0.5;
+    } else {
+        block.valid = false;
+    }
+}
+
+/// The substep before the one starting at (t, u), for the stage predictors of a long window:
+/// the last accepted one, or for the first the last substep of the step before when this step
+/// starts where it ended.
+fn previous_substep<'p>(
+    block: &Block,
+    substeps: &'p [Substep],
+    carried: Option<&'p Substep>,
+    t: f64,
+    u: &[f64],
+) -> Option<&'p Substep> {
+    block.segments.as_ref()?;
+    match substeps.last() {
+        Some(s) => Some(s),
+        None => carried.filter(|p| (p.t0 + p.h - t).abs() <= 1e-12 * t.abs().max(1.0) && p.u1 == u),
     }
 }
 
