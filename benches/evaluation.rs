@@ -15,7 +15,8 @@
 //! Group `bodies_newton_matrix`: the substeps' Newton matrix of the window of every body
 //! (`solver/banded.rs`, kl 3 and ku 2) on the 75- and 300-car trains at their initial state: a
 //! factorisation and a solve, which the substeps do once per new step size and once per Newton
-//! iteration.
+//! iteration; and the same matrix by positions first (`solver/body_chain.rs`, `chain_*`), as the
+//! substeps factorise it where it is diagonally dominant.
 //! Run: `cargo bench --bench evaluation`.
 use consist::solver::linear::NewtonMatrix;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -88,6 +89,7 @@ fn newton_matrix(c: &mut Criterion) {
 
 fn bodies_newton_matrix(c: &mut Criterion) {
     use consist::solver::banded::BandedLu;
+    use consist::solver::body_chain::BodyChainLu;
     let mut g = c.benchmark_group("bodies_newton_matrix");
     for cars in [75, 300] {
         let (sys, mut ws, x, d) = initial_train(cars);
@@ -114,6 +116,18 @@ fn bodies_newton_matrix(c: &mut Criterion) {
             b.iter(|| {
                 v.copy_from_slice(&rhs);
                 w.solve(&mut v)
+            })
+        });
+        // The same W by positions first (`solver/body_chain.rs`), as the substeps factorise it.
+        assert!(BodyChainLu::fits(&columns));
+        let mut chain = BodyChainLu::default();
+        g.bench_function(format!("train_{cars}_ecp_chain_factorisation"), |b| {
+            b.iter(|| assert!(chain.factor(0.29 * 1e-2, &columns, &values)))
+        });
+        g.bench_function(format!("train_{cars}_ecp_chain_solve"), |b| {
+            b.iter(|| {
+                v.copy_from_slice(&rhs);
+                chain.solve(&mut v)
             })
         });
     }

@@ -16,6 +16,7 @@
 //! interrupt). A failed or stopped run is a [`Partial`] that keeps its samples so far.
 
 pub mod banded;
+pub mod body_chain;
 pub mod events;
 pub mod integrator;
 pub mod linear;

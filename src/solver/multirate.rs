@@ -30,6 +30,7 @@
 //! bodies that moved little change the rows by the window's Jacobian block (session 20).
 
 use super::banded::BandedLu;
+use super::body_chain::BodyChainLu;
 use super::segments::{freeze_converged, At, Linear, RowCache, Segments};
 use super::trbdf2::{dense_weights, interpolate, StepFailure, ERR_CONST, GAMMA};
 use super::NewtonOptions;
@@ -173,10 +174,8 @@ struct Block {
     valid: bool,
     fresh: bool,
 
-    /// W = I - c J factorised, and its c; the storage of a dropped factorisation, for the next.
-    lu: Option<BandedLu>,
-    lu_c: f64,
-    lu_spare: Option<BandedLu>,
+    /// W = I - c J factorised.
+    w: WindowMatrix,
     /// The window's bodies (components), per window unknown its member, per member its window
     /// unknowns and its neighbours in the window.
     member_bodies: Vec<usize>,
@@ -201,6 +200,56 @@ struct Block {
     cache: RowCache,
     /// The last substep of the last refined step, for the next step's first predictor.
     last_substep: Option<Substep>,
+}
+
+/// A window's Newton matrix W = I - c J, factorised by positions first (`body_chain.rs`) where
+/// its pattern and values allow, else by the banded LU with pivoting; the storage of both kept
+/// for the next factorisation.
+#[derive(Default)]
+struct WindowMatrix {
+    chain: Option<BodyChainLu>,
+    banded: Option<BandedLu>,
+    factored: Option<Factored>,
+    c: f64,
+}
+
+#[derive(Clone, Copy)]
+enum Factored {
+    Chain,
+    Banded,
+}
+
+impl WindowMatrix {
+    fn new(pattern: &[Vec<usize>]) -> WindowMatrix {
+        let chain = BodyChainLu::fits(pattern).then(BodyChainLu::default);
+        WindowMatrix { chain, c: f64::NAN, ..WindowMatrix::default() }
+    }
+
+    /// Factorises W = I - c J; false when W is singular.
+    fn factor(&mut self, c: f64, pattern: &[Vec<usize>], values: &[Vec<f64>], (kl, ku): (usize, usize)) -> bool {
+        self.c = c;
+        self.factored = None;
+        if let Some(chain) = &mut self.chain {
+            if chain.factor(c, pattern, values) {
+                self.factored = Some(Factored::Chain);
+                return true;
+            }
+        }
+        let banded = self.banded.get_or_insert_with(|| BandedLu::new(pattern.len(), kl, ku));
+        banded.set_identity_minus(c, pattern, values);
+        if banded.factor() {
+            self.factored = Some(Factored::Banded);
+        }
+        self.factored.is_some()
+    }
+
+    /// Solves W x = b in place (after a successful `factor`).
+    fn solve(&self, b: &mut [f64]) {
+        match self.factored.expect("factorised") {
+            Factored::Chain => self.chain.as_ref().expect("the chain's storage").solve(b),
+            Factored::Banded => self.banded.as_ref().expect("the banded storage").solve(b),
+        }
+    }
 }
 
 /// A few bodies' Jacobian rows, the columns they read, and the window that evaluates them.
@@ -247,8 +296,8 @@ impl Block {
             bandwidths: BandedLu::bandwidths(&pattern),
             values: pattern.iter().map(|rows| vec![0.0; rows.len()]).collect(),
             values_t: f64::NEG_INFINITY,
+            w: WindowMatrix::new(&pattern),
             pattern,
-            lu_c: f64::NAN,
             member_bodies,
             member_of,
             member_unknowns,
@@ -260,30 +309,15 @@ impl Block {
     /// Factorises W = I - c J, unless it is factorised for a c within `refactor_above` of it;
     /// false when W is singular.
     fn factor(&mut self, c: f64, refactor_above: f64) -> bool {
-        if self.lu.is_some() && (c / self.lu_c - 1.0).abs() <= refactor_above {
+        if self.w.factored.is_some() && (c / self.w.c - 1.0).abs() <= refactor_above {
             return true;
         }
-        let (kl, ku) = self.bandwidths;
-        let mut w = self
-            .lu
-            .take()
-            .or_else(|| self.lu_spare.take())
-            .unwrap_or_else(|| BandedLu::new(self.pattern.len(), kl, ku));
-        w.set_identity_minus(c, &self.pattern, &self.values);
-        if w.factor() {
-            self.lu = Some(w);
-        } else {
-            self.lu_spare = Some(w);
-        }
-        self.lu_c = c;
-        self.lu.is_some()
+        self.w.factor(c, &self.pattern, &self.values, self.bandwidths)
     }
 
     /// Forgets the factorisation (the next `factor` makes a new one), keeping its storage.
     fn drop_lu(&mut self) {
-        if let Some(w) = self.lu.take() {
-            self.lu_spare = Some(w);
-        }
+        self.w.factored = None;
     }
 
     /// The rows' linear model (`segments::Linear`) with tolerance weights `weights`.
@@ -987,7 +1021,7 @@ impl Substepper<'_> {
         let Some(f1) = self.stage(t + h, h, &mut u1, &rhs2, block, newton)? else { return Ok(None) };
         let mut est: Vec<f64> =
             (0..m).map(|i| ERR_CONST * 2.0 * h * ((f1[i] - fg[i]) / (1.0 - GAMMA) - (fg[i] - f0[i]) / GAMMA)).collect();
-        block.lu.as_ref().expect("factorised").solve(&mut est);
+        block.w.solve(&mut est);
         Ok(Some(SubstepResult { ug, u1, f1, est }))
     }
 
@@ -1024,7 +1058,7 @@ impl Substepper<'_> {
             for (i, di) in dx.iter_mut().enumerate() {
                 *di = rhs[i] + D * h * f[i] - x[i];
             }
-            block.lu.as_ref().expect("factorised").solve(&mut dx);
+            block.w.solve(&mut dx);
             let dn = self.squared_norm(&dx).sqrt();
             if !dn.is_finite() {
                 return Ok(None);
