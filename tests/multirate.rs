@@ -148,7 +148,8 @@ fn assert_window_block(
 /// The multirate refinement against single-rate steps on the 75-car stops, ECP and conventional
 /// (an independent integration at the same tolerance): the run refines windows and integrates
 /// every body apart from the brake side in more than 20 steps (nothing on the brake side reads
-/// the bodies), takes fewer whole-system evaluations, and every body ends where the single-rate
+/// the bodies), factorises the windows' Newton matrices by positions first, takes fewer
+/// whole-system evaluations, and every body ends where the single-rate
 /// run puts it, within 0.05 m and 1 mm/s; the stopping distances agree within 0.05 m
 /// (tests/figures.rs pins them to 0.5 m).
 #[test]
@@ -171,6 +172,10 @@ fn refined_run_ends_where_single_rate_does(model: &str) {
     let (refined, reference) = (&runs[0], &runs[1]);
     assert!(refined.stats.multirate_steps > 20, "{model}: {:?}", refined.stats);
     assert!(refined.stats.mechanics_steps > 20, "{model}: {:?}", refined.stats);
+    // The windows' Newton matrices are diagonally dominant in the velocities: at least nine in
+    // ten factorised by positions first (solver/body_chain.rs), not by the pivoting banded LU.
+    let (all, banded) = (refined.stats.window_factorizations, refined.stats.window_banded_factorizations);
+    assert!(all > 0 && 10 * banded <= all, "{model}: {banded} of {all} window factorisations banded");
     assert_eq!(reference.stats.multirate_steps, 0);
     assert!(
         refined.stats.rhs_evaluations < reference.stats.rhs_evaluations,

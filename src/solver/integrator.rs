@@ -362,6 +362,8 @@ impl<'a> Integrator<'a> {
             stats.window_modelled_segments = m.stats.modelled_segments;
             stats.window_jacobians = m.stats.jacobians;
             stats.mechanics_steps = m.stats.mechanics_steps;
+            stats.window_factorizations = m.stats.factorizations;
+            stats.window_banded_factorizations = m.stats.banded_factorizations;
         }
     }
 

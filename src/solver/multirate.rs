@@ -90,6 +90,10 @@ pub struct MultirateStats {
     /// Steps whose stages converged on the brake side alone and whose bodies were all
     /// integrated by substeps (`Multirate::use_all_bodies`); counted in `multirate_steps` too.
     pub mechanics_steps: u64,
+    /// Factorisations of a window's Newton matrix, and of those the ones by the banded LU with
+    /// pivoting (the others by positions first, `body_chain.rs`).
+    pub factorizations: u64,
+    pub banded_factorizations: u64,
 }
 
 /// One substep of the window: its start, size, and the window's unknowns at its start, stage
@@ -211,6 +215,9 @@ struct WindowMatrix {
     banded: Option<BandedLu>,
     factored: Option<Factored>,
     c: f64,
+    /// Factorisations since the counts were last taken, all and by the banded LU.
+    factorizations: u64,
+    banded_factorizations: u64,
 }
 
 #[derive(Clone, Copy)]
@@ -229,12 +236,14 @@ impl WindowMatrix {
     fn factor(&mut self, c: f64, pattern: &[Vec<usize>], values: &[Vec<f64>], (kl, ku): (usize, usize)) -> bool {
         self.c = c;
         self.factored = None;
+        self.factorizations += 1;
         if let Some(chain) = &mut self.chain {
             if chain.factor(c, pattern, values) {
                 self.factored = Some(Factored::Chain);
                 return true;
             }
         }
+        self.banded_factorizations += 1;
         let banded = self.banded.get_or_insert_with(|| BandedLu::new(pattern.len(), kl, ku));
         banded.set_identity_minus(c, pattern, values);
         if banded.factor() {
@@ -814,7 +823,7 @@ impl Multirate {
                 h *= factor;
             }
         }
-        self.count_evaluations(&mut sub);
+        self.count_evaluations(&mut sub, &mut block);
         block.cache = std::mem::take(&mut sub.cache);
         a.block = block;
         if let Some(f) = failure {
@@ -855,8 +864,10 @@ impl Multirate {
         Ok(())
     }
 
-    /// Adds the substepper's evaluation counts to the statistics.
-    fn count_evaluations(&mut self, sub: &mut Substepper) {
+    /// Adds the substepper's evaluation and factorisation counts to the statistics.
+    fn count_evaluations(&mut self, sub: &mut Substepper, block: &mut Block) {
+        self.stats.factorizations += std::mem::take(&mut block.w.factorizations);
+        self.stats.banded_factorizations += std::mem::take(&mut block.w.banded_factorizations);
         self.stats.window_evaluations += sub.evaluations;
         self.stats.partial_evaluations += std::mem::take(&mut sub.cache.partial_evaluations);
         self.stats.segment_evaluations += std::mem::take(&mut sub.cache.segment_evaluations);

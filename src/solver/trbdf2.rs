@@ -101,6 +101,10 @@ pub struct Stats {
     pub window_body_evaluations: u64,
     /// Steps whose bodies were all integrated by substeps (`MultirateStats::mechanics_steps`).
     pub mechanics_steps: u64,
+    /// Factorisations of a window's Newton matrix, and those of them by the banded LU with
+    /// pivoting (the others by positions first, `solver/body_chain.rs`).
+    pub window_factorizations: u64,
+    pub window_banded_factorizations: u64,
 }
 
 /// Per state: the inverse of its mass-matrix row's sum (1 where the row is the unit row; for
