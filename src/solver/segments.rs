@@ -83,8 +83,10 @@ pub struct Segments {
     windows: Vec<Window>,
     /// Per segment, the window indices of its rows (in its own window's unknown order).
     rows: Vec<Vec<usize>>,
-    /// Per window unknown, its member (body of the window).
+    /// Per window unknown, its member (body of the window); per member the range of its
+    /// unknowns, when each member's are consecutive (a body's position and velocity).
     member_of: Vec<usize>,
+    member_spans: Option<Vec<std::ops::Range<usize>>>,
     /// Per member, the segments whose rows read its unknowns (its own and its neighbours').
     read_by: Vec<Vec<usize>>,
     /// Per segment, the window unknowns its rows read (sorted).
@@ -139,9 +141,11 @@ impl Segments {
             bodies.iter().map(|&b| sys.position_unknown(b).and_then(|i| unknowns.binary_search(&i).ok())).collect();
         let mut is_position = vec![false; unknowns.len()];
         member_position.iter().flatten().for_each(|&k| is_position[k] = true);
+        let member_spans = consecutive_runs(&member_of, bodies.len());
         Some(Segments {
             windows,
             rows,
+            member_spans,
             member_of,
             read_by,
             columns: seg_columns,
@@ -608,10 +612,21 @@ impl RowCache {
 /// Leaves unchanged (zero increment) every member whose increments `dx`, weighted by `weights`,
 /// are all below `FROZEN_INCREMENT`.
 pub fn freeze_converged(segments: &Segments, dx: &mut [f64], weights: &[f64], scratch: &mut Vec<bool>) {
+    let converged = |v: f64, w: f64| (v * w).abs() < FROZEN_INCREMENT && v.is_finite();
+    if let Some(spans) = &segments.member_spans {
+        // Member by member: each member's flag was a read-modify-write per unknown, a chain
+        // through memory across the loop.
+        for span in spans {
+            if dx[span.clone()].iter().zip(&weights[span.clone()]).all(|(&v, &w)| converged(v, w)) {
+                dx[span.clone()].iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
+        return;
+    }
     scratch.clear();
     scratch.resize(segments.read_by.len(), true);
     for ((&v, &w), &m) in dx.iter().zip(weights).zip(&segments.member_of) {
-        scratch[m] &= (v * w).abs() < FROZEN_INCREMENT && v.is_finite();
+        scratch[m] &= converged(v, w);
     }
     for (v, &m) in dx.iter_mut().zip(&segments.member_of) {
         if scratch[m] {
@@ -620,9 +635,39 @@ pub fn freeze_converged(segments: &Segments, dx: &mut [f64], weights: &[f64], sc
     }
 }
 
+/// The ranges of `member_of`'s runs when members 0 .. n each form one run of consecutive
+/// entries, in order; else `None`.
+fn consecutive_runs(member_of: &[usize], n: usize) -> Option<Vec<std::ops::Range<usize>>> {
+    let mut spans: Vec<std::ops::Range<usize>> = Vec::with_capacity(n);
+    for (k, &m) in member_of.iter().enumerate() {
+        let count = spans.len();
+        match spans.last_mut() {
+            Some(last) if m + 1 == count => last.end = k + 1,
+            _ if m == count => spans.push(k..k + 1),
+            _ => return None,
+        }
+    }
+    (spans.len() == n).then_some(spans)
+}
+
 #[cfg(test)]
 mod tests {
     use super::{At, Linear, RowCache, Segments};
+
+    /// A member's unknowns as consecutive runs: found where each member's entries are
+    /// consecutive and in order (as every body's position and velocity in a train's window),
+    /// refused otherwise.
+    #[test]
+    fn members_as_consecutive_runs() {
+        assert_eq!(super::consecutive_runs(&[0, 0, 1, 1, 2], 3), Some(vec![0..2, 2..4, 4..5]));
+        assert_eq!(super::consecutive_runs(&[0, 1, 0], 2), None);
+        assert_eq!(super::consecutive_runs(&[1, 0], 2), None);
+        assert_eq!(super::consecutive_runs(&[0, 0], 2), None);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/train_25_ecp.yaml");
+        let (_, sys) = crate::load_system(&path).expect("the 25-car train");
+        let segments = Segments::new(&sys, &sys.window(&sys.bodies())).expect("segments");
+        assert_eq!(segments.member_spans.as_ref().map(Vec::len), Some(sys.bodies().len()));
+    }
 
     /// The rows' linear model does not see the train's travel: moving every body's position by
     /// the same distance leaves every segment's modelled rows at its anchor's, even with position
