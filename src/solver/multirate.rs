@@ -1279,8 +1279,56 @@ fn lagrange(at: [f64; 3], tau: f64) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests {
-    use super::{lagrange, Multirate, Settings};
+    use super::{lagrange, Factored, Multirate, Settings, WindowMatrix};
     use std::collections::BTreeSet;
+
+    /// The window's Newton matrix by positions first where the velocities' matrix is diagonally
+    /// dominant, by the banded LU where a falling stiffness (negative, as a gear's differences
+    /// across a kink may give) takes the dominance away; both solve W x = b as nalgebra's dense
+    /// LU of the same W does.
+    #[test]
+    fn the_window_matrix_falls_back_to_the_banded_lu() {
+        // Three bodies: x' = v, and springs of stiffness k per mass between neighbours.
+        let dense = |k: f64| {
+            let mut j = nalgebra::DMatrix::<f64>::zeros(6, 6);
+            for i in 0..3 {
+                j[(2 * i, 2 * i + 1)] = 1.0;
+                j[(2 * i + 1, 2 * i + 1)] = -0.1;
+            }
+            for i in 0..2 {
+                for (a, b) in [(i, i + 1), (i + 1, i)] {
+                    j[(2 * a + 1, 2 * a)] -= k;
+                    j[(2 * a + 1, 2 * b)] += k;
+                }
+            }
+            j
+        };
+        let c = 0.01;
+        for (k, expected) in [(400.0, "chain"), (-4e4, "banded")] {
+            let j = dense(k);
+            let pattern: Vec<Vec<usize>> = (0..6).map(|col| (0..6).filter(|&r| j[(r, col)] != 0.0).collect()).collect();
+            let values: Vec<Vec<f64>> =
+                pattern.iter().enumerate().map(|(col, rows)| rows.iter().map(|&r| j[(r, col)]).collect()).collect();
+            let mut w = WindowMatrix::new(&pattern);
+            assert!(w.factor(c, &pattern, &values, (3, 2)), "k = {k}: regular");
+            let used = match w.factored {
+                Some(Factored::Chain) => "chain",
+                Some(Factored::Banded) => "banded",
+                None => "none",
+            };
+            assert_eq!(used, expected, "k = {k}");
+            let b = [1.0, -2.0, 0.5, 3.0, -1.0, 2.0];
+            let reference = (nalgebra::DMatrix::<f64>::identity(6, 6) - j * c)
+                .lu()
+                .solve(&nalgebra::DVector::from_row_slice(&b))
+                .expect("regular");
+            let mut x = b.to_vec();
+            w.solve(&mut x);
+            for i in 0..6 {
+                assert!((x[i] - reference[i]).abs() <= 1e-12 * reference.amax(), "k = {k}, unknown {i}");
+            }
+        }
+    }
 
     /// A refresh near a body recomputes whole rows: every row it gives an entry to gets all of
     /// its entries from the same point (`Block::ensure_near`), and the columns that share a colour
