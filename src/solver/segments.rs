@@ -87,6 +87,8 @@ pub struct Segments {
     /// unknowns, when each member's are consecutive (a body's position and velocity).
     member_of: Vec<usize>,
     member_spans: Option<Vec<std::ops::Range<usize>>>,
+    /// The members' common number of unknowns, when every span has it (a train's bodies: 2).
+    member_width: Option<usize>,
     /// Per member, the segments whose rows read its unknowns (its own and its neighbours').
     read_by: Vec<Vec<usize>>,
     /// Per segment, the window unknowns its rows read (sorted).
@@ -142,10 +144,15 @@ impl Segments {
         let mut is_position = vec![false; unknowns.len()];
         member_position.iter().flatten().for_each(|&k| is_position[k] = true);
         let member_spans = consecutive_runs(&member_of, bodies.len());
+        let member_width = member_spans.as_ref().and_then(|spans| {
+            let width = spans.first()?.len();
+            spans.iter().all(|s| s.len() == width).then_some(width)
+        });
         Some(Segments {
             windows,
             rows,
             member_spans,
+            member_width,
             member_of,
             read_by,
             columns: seg_columns,
@@ -613,6 +620,15 @@ impl RowCache {
 /// are all below `FROZEN_INCREMENT`.
 pub fn freeze_converged(segments: &Segments, dx: &mut [f64], weights: &[f64], scratch: &mut Vec<bool>) {
     let converged = |v: f64, w: f64| (v * w).abs() < FROZEN_INCREMENT && v.is_finite();
+    if segments.member_width == Some(2) {
+        // A train's bodies (position, velocity): fixed-width members, no range per member.
+        for (d, w) in dx.chunks_exact_mut(2).zip(weights.chunks_exact(2)) {
+            if converged(d[0], w[0]) && converged(d[1], w[1]) {
+                d.fill(0.0);
+            }
+        }
+        return;
+    }
     if let Some(spans) = &segments.member_spans {
         // Member by member: each member's flag was a read-modify-write per unknown, a chain
         // through memory across the loop.
@@ -667,6 +683,36 @@ mod tests {
         let (_, sys) = crate::load_system(&path).expect("the 25-car train");
         let segments = Segments::new(&sys, &sys.window(&sys.bodies())).expect("segments");
         assert_eq!(segments.member_spans.as_ref().map(Vec::len), Some(sys.bodies().len()));
+        assert_eq!(segments.member_width, Some(2));
+    }
+
+    /// Freezing by fixed-width members (a train's bodies) freezes what freezing member by member
+    /// does, and member by member what the per-unknown flags do: increments of both signs, far
+    /// below and near `FROZEN_INCREMENT`, one of a member's two converged and the other not, and
+    /// a NaN (never frozen).
+    #[test]
+    fn freezing_by_fixed_widths_matches_by_spans_and_by_flags() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/train_25_ecp.yaml");
+        let (_, sys) = crate::load_system(&path).expect("the 25-car train");
+        let mut segments = Segments::new(&sys, &sys.window(&sys.bodies())).expect("segments");
+        let m = segments.member_of.len();
+        let weights: Vec<f64> = (0..m).map(|i| 1.0 + (i % 5) as f64).collect();
+        let levels = [1e-6, -2e-4, 5e-4, -3e-3, 0.1, f64::NAN, 0.0];
+        let dx: Vec<f64> = (0..m).map(|i| levels[(i * 7 + i / 3) % levels.len()] / weights[i]).collect();
+        let mut scratch = Vec::new();
+        let mut by_width = dx.clone();
+        super::freeze_converged(&segments, &mut by_width, &weights, &mut scratch);
+        segments.member_width = None;
+        let mut by_span = dx.clone();
+        super::freeze_converged(&segments, &mut by_span, &weights, &mut scratch);
+        segments.member_spans = None;
+        let mut by_flag = dx.clone();
+        super::freeze_converged(&segments, &mut by_flag, &weights, &mut scratch);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&by_width), bits(&by_span));
+        assert_eq!(bits(&by_span), bits(&by_flag));
+        let frozen = by_width.iter().zip(&dx).filter(|(a, b)| **a == 0.0 && **b != 0.0).count();
+        assert!(frozen > 0 && frozen < m, "{frozen} of {m} unknowns frozen: the case is not mixed");
     }
 
     /// The rows' linear model does not see the train's travel: moving every body's position by

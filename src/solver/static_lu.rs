@@ -22,23 +22,24 @@ pub const PIVOT_TOLERANCE: f64 = 0.001;
 /// 33 000 entries, and the refactorisation streams through them from beyond the L2 cache.
 #[derive(Debug, Default)]
 struct Triangle {
-    ptr: Vec<usize>,
+    ptr: Vec<u32>,
     idx: Vec<u32>,
     val: Vec<f64>,
 }
 
 impl Triangle {
     fn column(&self, k: usize) -> (&[u32], &[f64]) {
-        let range = self.ptr[k]..self.ptr[k + 1];
+        let range = self.ptr[k] as usize..self.ptr[k + 1] as usize;
         (&self.idx[range.clone()], &self.val[range])
     }
 }
 
 #[derive(Debug)]
 pub struct StaticLu {
-    /// Pivot position k -> the original column and row eliminated there.
-    col_perm: Vec<usize>,
-    row_perm: Vec<usize>,
+    /// Pivot position k -> the original column and row eliminated there (u32, as the
+    /// triangles' indices: the solve streams them too).
+    col_perm: Vec<u32>,
+    row_perm: Vec<u32>,
     /// Original row -> its pivot position.
     row_position: Vec<usize>,
     /// Per stored entry of the matrix refactorised (its compressed columns, the pattern of the
@@ -81,7 +82,7 @@ impl StaticLu {
                     lower.val.push(v);
                 }
             }
-            lower.ptr.push(lower.idx.len());
+            lower.ptr.push(narrow(lower.idx.len()));
             column.clear();
             for (i, &v) in u.row_idx_of_col(k).zip(u.val_of_col(k)) {
                 if i == k {
@@ -93,15 +94,15 @@ impl StaticLu {
             column.sort_unstable_by_key(|&(i, _)| i);
             upper.idx.extend(column.iter().map(|&(i, _)| narrow(i)));
             upper.val.extend(column.iter().map(|&(_, v)| v));
-            upper.ptr.push(upper.idx.len());
+            upper.ptr.push(narrow(upper.idx.len()));
         }
         let mut row_position = vec![0; n];
         for (k, &r) in row_perm.iter().enumerate() {
             row_position[r] = k;
         }
         StaticLu {
-            col_perm: col_perm.to_vec(),
-            row_perm: row_perm.to_vec(),
+            col_perm: col_perm.iter().map(|&c| narrow(c)).collect(),
+            row_perm: row_perm.iter().map(|&r| narrow(r)).collect(),
             row_position,
             entry_position: Vec::new(),
             lower,
@@ -122,13 +123,13 @@ impl StaticLu {
         }
         let x = &mut self.work;
         for k in 0..self.col_perm.len() {
-            let j = self.col_perm[k];
+            let j = self.col_perm[k] as usize;
             for p in a.col_ptr[j]..a.col_ptr[j + 1] {
                 x[self.entry_position[p] as usize] = a.val[p];
             }
             // Left-looking: subtract the earlier columns of L that U's pattern names, in
             // ascending order.
-            for p in self.upper.ptr[k]..self.upper.ptr[k + 1] {
+            for p in self.upper.ptr[k] as usize..self.upper.ptr[k + 1] as usize {
                 let i = self.upper.idx[p] as usize;
                 let u_ik = x[i];
                 x[i] = 0.0;
@@ -142,7 +143,7 @@ impl StaticLu {
             }
             let pivot = x[k];
             x[k] = 0.0;
-            let (start, end) = (self.lower.ptr[k], self.lower.ptr[k + 1]);
+            let (start, end) = (self.lower.ptr[k] as usize, self.lower.ptr[k + 1] as usize);
             let largest = self.lower.idx[start..end].iter().fold(0.0f64, |m, &r| m.max(x[r as usize].abs()));
             if pivot == 0.0 || pivot.abs() < PIVOT_TOLERANCE * largest {
                 self.lower.idx[start..end].iter().for_each(|&r| x[r as usize] = 0.0);
@@ -163,7 +164,7 @@ impl StaticLu {
     pub fn solve(&mut self, b: &mut [f64]) {
         let w = &mut self.work;
         for (k, &r) in self.row_perm.iter().enumerate() {
-            w[k] = b[r];
+            w[k] = b[r as usize];
         }
         for k in 0..w.len() {
             let wk = w[k];
@@ -185,7 +186,7 @@ impl StaticLu {
             }
         }
         for (k, &c) in self.col_perm.iter().enumerate() {
-            b[c] = w[k];
+            b[c as usize] = w[k];
             w[k] = 0.0;
         }
     }
@@ -281,7 +282,7 @@ mod tests {
         let a0 = matrix(|k| 1.0 + (k as f64 * 0.37).sin() * 3.0);
         let mut lu = pivoting(&a0);
         // The first pivot position's entry goes to zero: that pivot is now 0.
-        let (j, r) = (lu.col_perm[0], lu.row_perm[0]);
+        let (j, r) = (lu.col_perm[0] as usize, lu.row_perm[0] as usize);
         let k0 = PATTERN.iter().position(|&(rr, cc)| (rr, cc) == (r, j)).unwrap();
         let a1 = matrix(|k| if k == k0 { 0.0 } else { 1.0 + (k as f64 * 0.37).sin() * 3.0 });
         assert!(!lu.refactor(&columns(&a1)));
