@@ -49,7 +49,8 @@ pub struct Options {
     pub h_min: f64,
     /// Step size after a discrete state changed the dynamics.
     pub h_after_event: f64,
-    /// A step-size increase below this factor keeps the step (and the LU) unchanged.
+    /// A step-size increase below this factor keeps the step (and the LU) unchanged; 1.0 never
+    /// keeps it.
     pub keep_step_below: f64,
     /// A step whose Newton iteration failed (with a fresh Jacobian) is retried at this fraction
     /// of its size ...
@@ -87,7 +88,13 @@ impl Default for Options {
             h_max: f64::INFINITY,
             h_min: 1e-12,
             h_after_event: 1e-3,
-            keep_step_below: 1.5,
+            // 1.0: every step takes the controller's size. Holding h for the LU's reuse (1.5
+            // until session 26) held the step through the brake pipe's flow front as it travels
+            // down the train, about 25 % below what the error allowed, for a time proportional to
+            // the train's length; a refactorisation on the kept pivot sequence costs a few rhs
+            // evaluations (`static_lu.rs`). On the `stop` scenarios: 300 ECP cars 531 -> 472
+            // steps, 75 ECP cars 455 -> 460; instructions 24.05 -> 23.54 G and 5.60 -> 5.83 G.
+            keep_step_below: 1.0,
             // 0.5, 0.5 and 1.1 rather than 0.25, 0.5 and 1.2 (with 10 rather than 7 Newton
             // iterations): on the `stop` scenarios 31 % fewer evaluations at 75 ECP cars, 15 %
             // at 300, 14 % on the conventional train, 37 % fewer LU factorisations at 300 (README
