@@ -124,6 +124,10 @@ fn bodies_newton_matrix(c: &mut Criterion) {
         g.bench_function(format!("train_{cars}_ecp_chain_factorisation"), |b| {
             b.iter(|| assert!(chain.factor(0.29 * 1e-2, &columns, &values)))
         });
+        // ... and for a new c with J already in the chain's layout, as between two Jacobians.
+        g.bench_function(format!("train_{cars}_ecp_chain_factorisation_loaded"), |b| {
+            b.iter(|| assert!(chain.factor_loaded(0.29 * 1e-2)))
+        });
         g.bench_function(format!("train_{cars}_ecp_chain_solve"), |b| {
             b.iter(|| {
                 v.copy_from_slice(&rhs);

@@ -32,6 +32,8 @@ pub struct BodyChainLu {
     lower: Vec<f64>,
     upper: Vec<f64>,
     inverse_diagonal: Vec<f64>,
+    /// J, and W = I - c J, in the bodies' row layout.
+    jacobian: Vec<BodyRows>,
     rows: Vec<BodyRows>,
 }
 
@@ -59,19 +61,43 @@ impl BodyChainLu {
     /// entries; a pattern that `fits`). False when the velocities' tridiagonal matrix is not
     /// strictly diagonally dominant, or an entry is not finite: the banded LU is then to be used.
     pub fn factor(&mut self, c: f64, pattern: &[Vec<usize>], values: &[Vec<f64>]) -> bool {
+        self.load_jacobian(pattern, values);
+        self.factor_loaded(c)
+    }
+
+    /// Keeps J (by columns, a pattern that `fits`) in the bodies' row layout, for
+    /// `factor_loaded`: a window's substeps factorise W for many c between two Jacobians, and
+    /// the columns' scatter was half of each factorisation.
+    pub fn load_jacobian(&mut self, pattern: &[Vec<usize>], values: &[Vec<f64>]) {
         let n = pattern.len() / 2;
-        self.rows.clear();
-        self.rows.resize(n, BodyRows { position: [1.0, 0.0], velocity: [0.0, 0.0, 0.0, 1.0, 0.0, 0.0] });
+        self.jacobian.clear();
+        self.jacobian.resize(n, BodyRows::default());
         for (j, (rows, vals)) in pattern.iter().zip(values).enumerate() {
             for (&r, &v) in rows.iter().zip(vals) {
-                let body = &mut self.rows[r / 2];
+                let body = &mut self.jacobian[r / 2];
                 if r % 2 == 0 {
-                    body.position[j - r] -= c * v;
+                    body.position[j - r] += v;
                 } else {
-                    body.velocity[j + 3 - r] -= c * v;
+                    body.velocity[j + 3 - r] += v;
                 }
             }
         }
+    }
+
+    /// Factorises W = I - c J for the J of the last `load_jacobian`; false as `factor`.
+    pub fn factor_loaded(&mut self, c: f64) -> bool {
+        let n = self.jacobian.len();
+        self.rows.clear();
+        // (identity - c v, as the scatter into I computed it, bit for bit.)
+        let w = |identity: f64, v: f64| identity - c * v;
+        self.rows.extend(self.jacobian.iter().map(|j| {
+            let [p0, p1] = j.position;
+            let [v0, v1, v2, v3, v4, v5] = j.velocity;
+            BodyRows {
+                position: [w(1.0, p0), w(0.0, p1)],
+                velocity: [w(0.0, v0), w(0.0, v1), w(0.0, v2), w(1.0, v3), w(0.0, v4), w(0.0, v5)],
+            }
+        }));
         self.position_inverse.resize(n, 0.0);
         self.position_velocity.resize(n, 0.0);
         for (i, body) in self.rows.iter().enumerate() {
@@ -191,6 +217,28 @@ mod tests {
                     expected[i]
                 );
             }
+        }
+    }
+
+    /// A J loaded once and factorised for one c after another solves bit for bit as J
+    /// factorised anew for each c.
+    #[test]
+    fn a_loaded_jacobian_factorises_as_a_fresh_one() {
+        let (pattern, values) = chain(12, 2e4);
+        let mut loaded = BodyChainLu::default();
+        loaded.load_jacobian(&pattern, &values);
+        let b: Vec<f64> = (0..24).map(|i| ((5 * i + 2) % 7) as f64 - 3.0).collect();
+        for c in [2.9e-3, 1e-3, 4e-3] {
+            assert!(loaded.factor_loaded(c));
+            let mut fresh = BodyChainLu::default();
+            assert!(fresh.factor(c, &pattern, &values));
+            let (mut x, mut y) = (b.clone(), b.clone());
+            loaded.solve(&mut x);
+            fresh.solve(&mut y);
+            assert_eq!(
+                x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
         }
     }
 

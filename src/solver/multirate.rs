@@ -212,6 +212,8 @@ struct Block {
 #[derive(Default)]
 struct WindowMatrix {
     chain: Option<BodyChainLu>,
+    /// The `Block::generation` of the J the chain holds.
+    chain_generation: Option<u64>,
     banded: Option<BandedLu>,
     factored: Option<Factored>,
     c: f64,
@@ -232,13 +234,19 @@ impl WindowMatrix {
         WindowMatrix { chain, c: f64::NAN, ..WindowMatrix::default() }
     }
 
-    /// Factorises W = I - c J; false when W is singular.
-    fn factor(&mut self, c: f64, pattern: &[Vec<usize>], values: &[Vec<f64>], (kl, ku): (usize, usize)) -> bool {
+    /// Factorises W = I - c J for J of `generation` (`Block::generation`: the chain keeps J
+    /// in its own layout from one factorisation to the next); false when W is singular.
+    fn factor(&mut self, c: f64, jacobian: (&[Vec<usize>], &[Vec<f64>], u64), (kl, ku): (usize, usize)) -> bool {
+        let (pattern, values, generation) = jacobian;
         self.c = c;
         self.factored = None;
         self.factorizations += 1;
         if let Some(chain) = &mut self.chain {
-            if chain.factor(c, pattern, values) {
+            if self.chain_generation != Some(generation) {
+                chain.load_jacobian(pattern, values);
+                self.chain_generation = Some(generation);
+            }
+            if chain.factor_loaded(c) {
                 self.factored = Some(Factored::Chain);
                 return true;
             }
@@ -321,7 +329,7 @@ impl Block {
         if self.w.factored.is_some() && (c / self.w.c - 1.0).abs() <= refactor_above {
             return true;
         }
-        self.w.factor(c, &self.pattern, &self.values, self.bandwidths)
+        self.w.factor(c, (&self.pattern, &self.values, self.generation), self.bandwidths)
     }
 
     /// Forgets the factorisation (the next `factor` makes a new one), keeping its storage.
@@ -1310,7 +1318,7 @@ mod tests {
             let values: Vec<Vec<f64>> =
                 pattern.iter().enumerate().map(|(col, rows)| rows.iter().map(|&r| j[(r, col)]).collect()).collect();
             let mut w = WindowMatrix::new(&pattern);
-            assert!(w.factor(c, &pattern, &values, (3, 2)), "k = {k}: regular");
+            assert!(w.factor(c, (&pattern, &values, 0), (3, 2)), "k = {k}: regular");
             let used = match w.factored {
                 Some(Factored::Chain) => "chain",
                 Some(Factored::Banded) => "banded",
