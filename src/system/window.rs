@@ -118,8 +118,14 @@ impl System {
                 self.port_nets(c).for_each(|n| net_read[n] = true);
             }
         }
-        let is_owner_of_read =
-            |c: usize| self.port_nets(c).any(|n| net_read[n] && self.nets.get(n).owner().is_some_and(|(o, _)| o == c));
+        // The owners of the nets read, from the nets (a scan of every owner's ports cost the
+        // train's size for each small window).
+        let mut owns_a_read = vec![false; n_comps];
+        for n in (0..self.nets.len()).filter(|&n| net_read[n]) {
+            if let Some((o, _)) = self.nets.get(n).owner() {
+                owns_a_read[o] = true;
+            }
+        }
         let mut flow_nets: Vec<usize> = kept_list.iter().flat_map(|&c| self.port_nets(c)).collect();
         flow_nets.sort_unstable();
         flow_nets.dedup();
@@ -128,14 +134,16 @@ impl System {
             .map(|k| (k, self.algebraic.net(k)))
             .collect();
         let n_y = self.n_states();
+        let mut algebraic_read = vec![false; self.algebraic.len()];
+        algebraic_nets.iter().for_each(|&(k, _)| algebraic_read[k] = true);
         let dae_reads = (self.algebraic.dae_z().iter().enumerate())
-            .filter(|(_, &z)| algebraic_nets.iter().any(|&(k, _)| k == z))
+            .filter(|(_, &z)| algebraic_read[z])
             .map(|(j, &z)| (n_y + j, z))
             .collect();
         let filter = |list: &[usize]| list.iter().copied().filter(|&c| kept[c]).collect::<Vec<usize>>();
         let mut unknowns: Vec<usize> = bodies.iter().flat_map(|&b| self.state_unknowns(b)).collect();
         unknowns.sort_unstable();
-        let owners: Vec<usize> = self.phases.owners.iter().copied().filter(|&c| is_owner_of_read(c)).collect();
+        let owners: Vec<usize> = self.phases.owners.iter().copied().filter(|&c| owns_a_read[c]).collect();
         let (residual_comps, flow_comps, derivative_comps) =
             (filter(&self.phases.residuals), filter(&self.phases.flows), filter(&self.phases.derivatives));
         let block_comps = blocks.iter().flat_map(|&b| {
