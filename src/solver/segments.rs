@@ -230,13 +230,9 @@ pub struct RowCache {
     /// position among its columns of the row's own body's position, else the number of its
     /// columns: `RowCache::model` keeps a zero move there, so that no term branches), and
     /// the same for its reads (u32: the model runs over every quiet segment at each new time,
-    /// through memory). Sorted by row, stably (each row's terms in the order of its columns, so
-    /// that a row sums in the order it summed when the terms went by columns); per segment and
-    /// row, where its terms end.
+    /// through memory).
     terms: Vec<Vec<[u32; 5]>>,
     read_terms: Vec<Vec<[u32; 5]>>,
-    term_row_ends: Vec<Vec<u32>>,
-    read_term_row_ends: Vec<Vec<u32>>,
     /// Per segment, the Jacobian's entries of its terms and read terms, in their order, as of
     /// the `Linear::generation` stored beside them.
     term_values: Vec<Vec<f64>>,
@@ -276,8 +272,6 @@ impl Default for RowCache {
             segment_reads: Vec::new(),
             terms: Vec::new(),
             read_terms: Vec::new(),
-            term_row_ends: Vec::new(),
-            read_term_row_ends: Vec::new(),
             term_values: Vec::new(),
             read_term_values: Vec::new(),
             term_generation: Vec::new(),
@@ -395,14 +389,11 @@ impl RowCache {
                     }
                 }
             }
-            terms.sort_by_key(|t| t[0]);
-            let ends = (0..rows.len()).map(|p| index(terms.partition_point(|t| (t[0] as usize) <= p))).collect();
-            (terms, ends)
+            terms
         };
-        (self.terms, self.term_row_ends) =
-            (0..segments.len()).map(|s| terms_of(s, &segments.columns[s], linear.pattern, true)).unzip();
-        (self.read_terms, self.read_term_row_ends) =
-            (0..segments.len()).map(|s| terms_of(s, &self.segment_reads[s], linear.read_pattern, false)).unzip();
+        self.terms = (0..segments.len()).map(|s| terms_of(s, &segments.columns[s], linear.pattern, true)).collect();
+        self.read_terms =
+            (0..segments.len()).map(|s| terms_of(s, &self.segment_reads[s], linear.read_pattern, false)).collect();
         self.term_values = vec![Vec::new(); segments.len()];
         self.read_term_values = vec![Vec::new(); segments.len()];
         self.term_generation = vec![None; segments.len()];
@@ -441,23 +432,13 @@ impl RowCache {
         self.moves.push(0.0);
         self.read_moves.clear();
         self.read_moves.extend(self.segment_reads[s].iter().zip(&a.r).map(|(&k, &ar)| x[linear.reads[k]] - ar));
-        // Row by row, each row's sum in a register (by columns, the sums went through memory).
-        let (moves, read_moves) = (&self.moves, &self.read_moves);
-        let (terms, values) = (&self.terms[s], &self.term_values[s]);
-        let (read_terms, read_values) = (&self.read_terms[s], &self.read_term_values[s]);
-        let (mut from, mut read_from) = (0, 0);
         out.clear();
-        for ((&f, &end), &read_end) in a.f.iter().zip(&self.term_row_ends[s]).zip(&self.read_term_row_ends[s]) {
-            let (end, read_end) = (end as usize, read_end as usize);
-            let mut row = f;
-            for (&[_, c, _, _, own], &v) in terms[from..end].iter().zip(&values[from..end]) {
-                row += v * (moves[c as usize] - moves[own as usize]);
-            }
-            for (&[_, c, ..], &v) in read_terms[read_from..read_end].iter().zip(&read_values[read_from..read_end]) {
-                row += v * read_moves[c as usize];
-            }
-            out.push(row);
-            (from, read_from) = (end, read_end);
+        out.extend_from_slice(&a.f);
+        for (&[p, c, _, _, own], &v) in self.terms[s].iter().zip(&self.term_values[s]) {
+            out[p as usize] += v * (self.moves[c as usize] - self.moves[own as usize]);
+        }
+        for (&[p, c, ..], &v) in self.read_terms[s].iter().zip(&self.read_term_values[s]) {
+            out[p as usize] += v * self.read_moves[c as usize];
         }
     }
 
